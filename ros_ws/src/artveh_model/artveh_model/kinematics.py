@@ -1,0 +1,235 @@
+"""Kinematics of the articulated vehicle, without slip (thesis eq 2.11) and with slip (eq 2.18).
+
+State ``x = [x1, y1, theta1, gamma]``: position of the front body centre P1 [m], front
+heading theta1 [rad], articulation angle gamma = theta1 - theta2 [rad].
+Input ``u = [v, gamma_dot]``: front speed along the velocity of P1 [m/s] and articulation
+rate [rad/s].
+
+Slip sign convention (thesis section 2.2): ``beta`` is the front slip angle, measured from
+the front heading theta1 to the velocity of P1 (positive counter-clockwise), so P1 moves
+along theta1 + beta; ``alpha`` likewise for the rear body (velocity of P2 along
+theta2 + alpha).
+
+No function here saturates gamma or gamma_dot; limits are the caller's (plant's) job.
+Headings are not wrapped, so integrated headings stay continuous.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import ModelError
+from .params import VehicleParams
+
+__all__ = [
+    "derivative_no_slip",
+    "derivative_slip",
+    "rear_heading_rate",
+    "rear_pose",
+    "joint_position",
+    "steady_turn_radius",
+    "rk4_step",
+]
+
+# Below this |denominator| the kinematic model is singular (bodies folded back on each other).
+_SINGULAR = 1e-12
+
+
+def _state(x: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.shape != (4,):
+        raise ModelError(f"state must have shape (4,) [x1, y1, theta1, gamma], got {arr.shape}")
+    return arr
+
+
+def _input(u: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(u, dtype=np.float64)
+    if arr.shape != (2,):
+        raise ModelError(f"input must have shape (2,) [v, gamma_dot], got {arr.shape}")
+    return arr
+
+
+def _denominator(gamma: float, p: VehicleParams, alpha: float) -> float:
+    den = p.l1 * math.cos(gamma - alpha) + p.l2 * math.cos(alpha)
+    if abs(den) < _SINGULAR:
+        raise ModelError(
+            f"singular configuration: l1 cos(gamma - alpha) + l2 cos(alpha) = 0 "
+            f"(gamma={gamma!r}, alpha={alpha!r})"
+        )
+    return den
+
+
+def _rates(
+    theta1: float, gamma: float, v: float, gd: float, p: VehicleParams, beta: float, alpha: float
+) -> tuple[float, float, float, float]:
+    """(x1', y1', theta1', theta2') of eq 2.18; with beta = alpha = 0 exactly eq 2.11-2.12."""
+    den = _denominator(gamma, p, alpha)
+    s = v * math.sin(gamma + beta - alpha)
+    th1d = (s + p.l2 * gd * math.cos(alpha)) / den
+    th2d = (s - p.l1 * gd * math.cos(gamma - alpha)) / den
+    return v * math.cos(theta1 + beta), v * math.sin(theta1 + beta), th1d, th2d
+
+
+def derivative_no_slip(x: ArrayLike, u: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """State derivative without slip (thesis eq 2.11).
+
+    Args:
+        x: State [x1 (m), y1 (m), theta1 (rad), gamma (rad)].
+        u: Input [v (m/s), gamma_dot (rad/s)].
+        p: Vehicle parameters (uses l1, l2).
+
+    Returns:
+        [x1', y1', theta1', gamma'] in [m/s, m/s, rad/s, rad/s].
+    """
+    return derivative_slip(x, u, p, 0.0, 0.0)
+
+
+def derivative_slip(
+    x: ArrayLike, u: ArrayLike, p: VehicleParams, beta: float, alpha: float
+) -> NDArray[np.float64]:
+    """State derivative with front slip beta and rear slip alpha (thesis eq 2.18, Paper C 11-12).
+
+    x1' = v cos(theta1 + beta), y1' = v sin(theta1 + beta),
+    theta1' = (v sin(gamma + beta - alpha) + l2 gamma_dot cos(alpha)) /
+    (l1 cos(gamma - alpha) + l2 cos(alpha)), gamma' = gamma_dot.
+
+    Args:
+        x: State [x1 (m), y1 (m), theta1 (rad), gamma (rad)].
+        u: Input [v (m/s), gamma_dot (rad/s)].
+        p: Vehicle parameters.
+        beta: Front slip angle [rad].
+        alpha: Rear slip angle [rad].
+
+    Returns:
+        [x1', y1', theta1', gamma'] in [m/s, m/s, rad/s, rad/s].
+
+    Raises:
+        ModelError: Wrong shapes, or a singular configuration.
+    """
+    xs = _state(x)
+    us = _input(u)
+    v, gd = float(us[0]), float(us[1])
+    xd, yd, th1d, _ = _rates(float(xs[2]), float(xs[3]), v, gd, p, float(beta), float(alpha))
+    return np.array([xd, yd, th1d, gd], dtype=np.float64)
+
+
+def rear_heading_rate(
+    x: ArrayLike, u: ArrayLike, p: VehicleParams, beta: float = 0.0, alpha: float = 0.0
+) -> float:
+    """Rear-body heading rate theta2' [rad/s] (eq 2.12 without slip, eq 2.18 with slip).
+
+    theta1' - theta2' = gamma_dot holds exactly.
+
+    Args:
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad).
+        u: Input [v (m/s), gamma_dot (rad/s)].
+        p: Vehicle parameters.
+        beta: Front slip angle [rad].
+        alpha: Rear slip angle [rad].
+    """
+    xs = _state(x)
+    us = _input(u)
+    _, _, _, th2d = _rates(
+        float(xs[2]), float(xs[3]), float(us[0]), float(us[1]), p, float(beta), float(alpha)
+    )
+    return th2d
+
+
+def rear_pose(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """Pose of the rear body centre P2 (thesis eqs 2.8-2.9).
+
+    Args:
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad).
+        p: Vehicle parameters.
+
+    Returns:
+        [x2 (m), y2 (m), theta2 (rad)] with theta2 = theta1 - gamma (not wrapped).
+    """
+    xs = _state(x)
+    th1 = float(xs[2])
+    th2 = th1 - float(xs[3])
+    x2 = float(xs[0]) - p.l1 * math.cos(th1) - p.l2 * math.cos(th2)
+    y2 = float(xs[1]) - p.l1 * math.sin(th1) - p.l2 * math.sin(th2)
+    return np.array([x2, y2, th2], dtype=np.float64)
+
+
+def joint_position(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """Position of the articulation joint, l1 behind P1 along theta1.
+
+    Args:
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad).
+        p: Vehicle parameters.
+
+    Returns:
+        [xj (m), yj (m)].
+    """
+    xs = _state(x)
+    th1 = float(xs[2])
+    return np.array(
+        [float(xs[0]) - p.l1 * math.cos(th1), float(xs[1]) - p.l1 * math.sin(th1)],
+        dtype=np.float64,
+    )
+
+
+def steady_turn_radius(
+    gamma: float, p: VehicleParams, beta: float = 0.0, alpha: float = 0.0
+) -> float:
+    """Steady-turn radius of the front body centre P1 at gamma_dot = 0.
+
+    r = v / theta1' = (l1 cos(gamma - alpha) + l2 cos(alpha)) / sin(gamma + beta - alpha);
+    without slip r1 = (l1 cos(gamma) + l2) / sin(gamma).
+
+    Args:
+        gamma: Articulation angle [rad].
+        p: Vehicle parameters.
+        beta: Front slip angle [rad].
+        alpha: Rear slip angle [rad].
+
+    Returns:
+        Signed radius [m]: positive for a left (counter-clockwise, theta1' > 0 at v > 0) turn,
+        negative for a right turn, ``math.inf`` (positive) when sin(gamma + beta - alpha) = 0
+        (straight line).
+    """
+    g, b, a = float(gamma), float(beta), float(alpha)
+    s = math.sin(g + b - a)
+    if s == 0.0:
+        return math.inf
+    return (p.l1 * math.cos(g - a) + p.l2 * math.cos(a)) / s
+
+
+def rk4_step(
+    x: ArrayLike,
+    u: ArrayLike,
+    p: VehicleParams,
+    dt: float,
+    beta: float = 0.0,
+    alpha: float = 0.0,
+) -> NDArray[np.float64]:
+    """One classical Runge-Kutta 4 step of the slip kinematics.
+
+    The input u and the slip angles are held constant over the step (zero-order hold, as
+    the plant applies them); with beta = alpha = 0 this integrates the no-slip model.
+
+    Args:
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad).
+        u: Input [v (m/s), gamma_dot (rad/s)], held over the step.
+        p: Vehicle parameters.
+        dt: Step [s], finite and >= 0.
+        beta: Front slip angle [rad], held over the step.
+        alpha: Rear slip angle [rad], held over the step.
+
+    Returns:
+        The state after dt (headings not wrapped).
+    """
+    dt = float(dt)
+    if not math.isfinite(dt) or dt < 0.0:
+        raise ModelError(f"dt must be finite and >= 0, got {dt!r}")
+    x0 = _state(x)
+    us = _input(u)
+    k1 = derivative_slip(x0, us, p, beta, alpha)
+    k2 = derivative_slip(x0 + 0.5 * dt * k1, us, p, beta, alpha)
+    k3 = derivative_slip(x0 + 0.5 * dt * k2, us, p, beta, alpha)
+    k4 = derivative_slip(x0 + dt * k3, us, p, beta, alpha)
+    return x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
