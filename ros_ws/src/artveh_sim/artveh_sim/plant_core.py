@@ -1,0 +1,166 @@
+"""The plant: the articulated vehicle's slip kinematics integrated in time (ROS-free).
+
+One call of :meth:`PlantSimulator.advance` integrates one control period with the commanded
+articulation rate held, in ``sim_step`` RK4 sub-steps. Speed follows the scenario's schedule
+and the slip angles its slip model (both exogenous, as in the thesis). The articulation
+angle saturates at ``max_articulation`` and the rate at ``max_articulation_rate`` (where
+set); each body's footprint is checked against the obstacles after every tick.
+
+Time is kept as integer nanoseconds, ``t_k = k * round(control_period * 1e9)``, so every
+node derives the same stamps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from artveh_model.footprint import body_polygons
+from artveh_model.kinematics import derivative_slip, rk4_step
+from artveh_model.scenario import Scenario
+
+NS_PER_S = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the plant reports at one tick (all SI, radians).
+
+    Attributes:
+        tick: tick number k.
+        stamp_ns: simulation time of the tick [ns].
+        state: ``[x1, y1, theta1, gamma]`` [m, m, rad, rad].
+        speed: front-body speed v [m/s].
+        beta: front slip angle [rad].
+        alpha: rear slip angle [rad].
+        gamma_dot: articulation rate applied over the last period [rad/s].
+        heading_rate: theta1' at the tick [rad/s].
+        clearance_front: distance of the front body to the nearest obstacle [m] (inf: none).
+        clearance_rear: the same for the rear body [m].
+        collision: a body overlaps an obstacle at this tick.
+    """
+
+    tick: int
+    stamp_ns: int
+    state: NDArray[np.float64]
+    speed: float
+    beta: float
+    alpha: float
+    gamma_dot: float
+    heading_rate: float
+    clearance_front: float
+    clearance_rear: float
+    collision: bool
+
+
+class PlantSimulator:
+    """Integrates the slip kinematics of a scenario, one control period per call."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        """Set up the plant at tick 0 in the scenario's initial state.
+
+        Args:
+            scenario: the validated scenario (vehicle, initial state, speed, slip, obstacles).
+        """
+        self.scenario = scenario
+        self.params = scenario.vehicle_params()
+        self._speed = scenario.speed_schedule()
+        self._slip = scenario.slip_model()
+        self.period_ns = int(round(scenario.control_period * NS_PER_S))
+        self.substeps = scenario.steps_per_control
+        self._dt = scenario.control_period / self.substeps
+        self.duration_ns = int(round(scenario.duration * NS_PER_S))
+        obstacles = scenario.obstacle_geometries()
+        self._obstacles = shapely.unary_union(obstacles) if obstacles else None
+        if self._obstacles is not None:
+            shapely.prepare(self._obstacles)
+        self.tick = 0
+        self.state = scenario.initial_state().astype(float)
+        self.gamma_dot = 0.0
+        self.collided_ever = False
+        self.first_collision_ns: int | None = None
+        self.measurement = self._measure()
+
+    @property
+    def stamp_ns(self) -> int:
+        """Simulation time of the current tick [ns]."""
+        return self.tick * self.period_ns
+
+    @property
+    def finished(self) -> bool:
+        """The scenario's duration has been reached."""
+        return self.stamp_ns >= self.duration_ns
+
+    def _limit_rate(self, gamma_dot: float) -> float:
+        rate_max = self.params.max_articulation_rate
+        if rate_max is not None:
+            gamma_dot = min(max(gamma_dot, -rate_max), rate_max)
+        return gamma_dot
+
+    def advance(self, gamma_dot: float, speed_override: float | None = None) -> Measurement:
+        """Integrate one control period with the articulation rate held.
+
+        Args:
+            gamma_dot: commanded articulation rate [rad/s]; must be finite.
+            speed_override: a speed to use instead of the schedule [m/s] (realtime stop).
+
+        Returns:
+            The measurement at the new tick.
+
+        Raises:
+            ValueError: if ``gamma_dot`` is not finite (the node rejects such commands first).
+        """
+        if not math.isfinite(gamma_dot):
+            raise ValueError("the plant was given a non-finite articulation rate")
+        cmd = self._limit_rate(gamma_dot)
+        gmax = self.params.max_articulation
+        t0 = self.stamp_ns / NS_PER_S
+        applied = 0.0
+        for i in range(self.substeps):
+            t = t0 + i * self._dt
+            gamma = self.state[3]
+            # Hold gamma exactly at its limit: the rate is cut so the sub-step ends on it.
+            rate = min(max(cmd, (-gmax - gamma) / self._dt), (gmax - gamma) / self._dt)
+            v = self._speed.at(t) if speed_override is None else speed_override
+            beta, alpha = self._slip.angles(t, self.state, self.params)
+            self.state = rk4_step(self.state, np.array([v, rate]), self.params, self._dt, beta, alpha)
+            self.state[3] = min(max(self.state[3], -gmax), gmax)
+            applied += rate
+        self.gamma_dot = applied / self.substeps
+        self.tick += 1
+        self.measurement = self._measure(speed_override)
+        return self.measurement
+
+    def _measure(self, speed_override: float | None = None) -> Measurement:
+        t = self.stamp_ns / NS_PER_S
+        v = self._speed.at(t) if speed_override is None else speed_override
+        beta, alpha = self._slip.angles(t, self.state, self.params)
+        rate = derivative_slip(self.state, np.array([v, self.gamma_dot]), self.params, beta, alpha)[2]
+        front, rear = body_polygons(self.state, self.params)
+        if self._obstacles is None:
+            cf = cr = math.inf
+            collision = False
+        else:
+            cf = float(shapely.distance(front, self._obstacles))
+            cr = float(shapely.distance(rear, self._obstacles))
+            collision = cf <= 0.0 or cr <= 0.0
+        if collision and not self.collided_ever:
+            self.collided_ever = True
+            self.first_collision_ns = self.stamp_ns
+        return Measurement(
+            tick=self.tick, stamp_ns=self.stamp_ns, state=self.state.copy(), speed=float(v),
+            beta=float(beta), alpha=float(alpha), gamma_dot=float(self.gamma_dot),
+            heading_rate=float(rate), clearance_front=cf, clearance_rear=cr, collision=collision,
+        )
+
+    def footprint_outline(self) -> NDArray[np.float64]:
+        """Outline of both bodies at the current state, (N, 2) [m] (exterior of their union)."""
+        front, rear = body_polygons(self.state, self.params)
+        union = shapely.union(front, rear)
+        if union.geom_type != "Polygon":  # bodies only touch at the joint: list both outlines
+            return np.vstack([np.asarray(front.exterior.coords), np.asarray(rear.exterior.coords)])
+        return np.asarray(union.exterior.coords)
