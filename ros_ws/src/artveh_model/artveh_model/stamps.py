@@ -1,45 +1,97 @@
-"""Stamps and planar orientations of ROS messages, without importing ROS.
+"""Shared, duck-typed message helpers (ROS-free): stamps, yaw, finiteness.
 
-The functions work on any object with the fields of ``builtin_interfaces/Time``
-(``sec``, ``nanosec``) or ``geometry_msgs/Quaternion`` (``x``, ``y``, ``z``, ``w``), so the
-nodes of every package share one conversion and this module stays ROS-free.
+They work on any object with the attributes of the ROS messages
+(``builtin_interfaces/Time``: ``sec``, ``nanosec``; ``geometry_msgs/Quaternion``: ``x``,
+``y``, ``z``, ``w``), so nodes use them on real messages and tests on simple stand-ins.
+Time is integer nanoseconds of simulation time (see the lockstep protocol in
+``docs/architecture.md``).
 """
-
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any, TypeVar
 
-NS_PER_S = 1_000_000_000
+import numpy as np
+
+from .errors import ModelError
+
+__all__ = ["stamp_to_ns", "set_stamp", "tick_stamp_ns", "yaw_of", "set_yaw", "all_finite"]
+
+_NS = 1_000_000_000
+T = TypeVar("T")
 
 
 def stamp_to_ns(stamp: Any) -> int:
-    """A ``builtin_interfaces/Time`` as integer nanoseconds."""
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    """Integer nanoseconds of a ``builtin_interfaces/Time``-like stamp (sec, nanosec)."""
+    return int(stamp.sec) * _NS + int(stamp.nanosec)
 
 
-def set_stamp(stamp: Any, ns: int) -> Any:
-    """Write integer nanoseconds into a ``builtin_interfaces/Time``; returns it."""
-    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+def set_stamp(stamp: T, ns: int) -> T:
+    """Write integer nanoseconds into a stamp in place and return it.
+
+    ``nanosec`` is always in [0, 1e9) (floor division, also for negative ns).
+
+    Args:
+        stamp: Object with ``sec`` and ``nanosec`` attributes.
+        ns: Time [ns], an integer.
+    """
+    if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)):
+        raise ModelError(f"ns must be an integer, got {ns!r}")
+    sec, nanosec = divmod(int(ns), _NS)
+    stamp.sec = sec  # type: ignore[attr-defined]
+    stamp.nanosec = nanosec  # type: ignore[attr-defined]
     return stamp
 
 
 def tick_stamp_ns(tick: int, period_s: float) -> int:
-    """Stamp of control tick ``tick`` [ns]: ``tick * round(period_s * 1e9)`` (exact across nodes)."""
-    return int(tick) * int(round(period_s * NS_PER_S))
+    """Stamp of tick k: ``k * round(period_s * 1e9)`` ns (exact across nodes).
+
+    Args:
+        tick: Tick number k >= 0.
+        period_s: Control period Ts [s], finite and > 0 (at least 1 ns).
+
+    Returns:
+        t_k [ns].
+    """
+    if isinstance(tick, bool) or not isinstance(tick, (int, np.integer)) or tick < 0:
+        raise ModelError(f"tick must be an integer >= 0, got {tick!r}")
+    p = float(period_s)
+    if not math.isfinite(p) or p <= 0.0:
+        raise ModelError(f"period_s must be finite and > 0, got {period_s!r}")
+    step = round(p * 1e9)
+    if step < 1:
+        raise ModelError(f"period_s must be at least 1 ns, got {period_s!r}")
+    return int(tick) * int(step)
 
 
 def yaw_of(q: Any) -> float:
-    """Heading about +z [rad] of a quaternion."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    """Yaw [rad] in [-pi, pi] of a quaternion-like object (x, y, z, w), ZYX convention."""
+    x, y, z, w = float(q.x), float(q.y), float(q.z), float(q.w)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def set_yaw(q: Any, yaw: float) -> Any:
-    """Write a pure rotation about +z by ``yaw`` [rad] into a quaternion; returns it."""
-    q.x, q.y, q.z, q.w = 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+def set_yaw(q: T, yaw: float) -> T:
+    """Set a quaternion-like object in place to a pure rotation by yaw [rad] about z."""
+    h = 0.5 * float(yaw)
+    q.x = 0.0  # type: ignore[attr-defined]
+    q.y = 0.0  # type: ignore[attr-defined]
+    q.z = math.sin(h)  # type: ignore[attr-defined]
+    q.w = math.cos(h)  # type: ignore[attr-defined]
     return q
 
 
-def all_finite(values: Iterable[float]) -> bool:
-    """True when every value is a finite number (inputs with NaN or inf are rejected)."""
-    return all(math.isfinite(v) for v in values)
+def all_finite(values: Any) -> bool:
+    """True when every number in values (a scalar, an iterable or an array) is finite.
+
+    Non-numeric entries (e.g. strings) make it False; an empty iterable is True.
+    """
+    if isinstance(values, (str, bytes)):
+        return False
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        if isinstance(values, Iterable):
+            return all(all_finite(v) for v in values)
+        return False
+    return bool(np.all(np.isfinite(arr)))
