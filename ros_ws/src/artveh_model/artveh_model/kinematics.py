@@ -189,12 +189,12 @@ def steady_turn_radius(
 
     Returns:
         Signed radius [m]: positive for a left (counter-clockwise, theta1' > 0 at v > 0) turn,
-        negative for a right turn, ``math.inf`` (positive) when sin(gamma + beta - alpha) = 0
-        (straight line).
+        negative for a right turn, ``math.inf`` (positive) when |sin(gamma + beta - alpha)|
+        < 1e-12 (straight line; the tolerance absorbs rounding of gamma + beta - alpha).
     """
     g, b, a = float(gamma), float(beta), float(alpha)
     s = math.sin(g + b - a)
-    if s == 0.0:
+    if abs(s) < _SINGULAR:
         return math.inf
     return (p.l1 * math.cos(g - a) + p.l2 * math.cos(a)) / s
 

@@ -12,13 +12,18 @@ __all__ = ["positioning_error_ratio", "trajectory_rmse"]
 def positioning_error_ratio(
     gamma: ArrayLike, beta: ArrayLike, alpha: ArrayLike, lf: ArrayLike, lr: ArrayLike
 ) -> float | NDArray[np.float64]:
-    """Positioning error ratio of the front body's turning rate (Paper A eq 21).
+    """Positioning error ratio of the front body's turning (Paper A eq 21, as written).
 
-    PER = 1 - theta_s'/theta' (slip vs no-slip turning rate at the same gamma, gamma_dot = 0)
-        = 1 - sin(gamma) (lr cos(alpha) + lf cos(gamma - alpha))
-              / (sin(gamma + beta - alpha) (lr + lf cos(gamma))).
+    PER = 1 - sin(gamma) (lr cos(alpha) + lf cos(gamma - alpha))
+              / (sin(gamma + beta - alpha) (lr + lf cos(gamma)))
+        = 1 - R_s / R = 1 - theta' / theta_s'
 
-    0 without slip; positive when slip slows the turn, negative when it speeds it up.
+    with R_s, theta_s' the steady-turn radius and turning rate with slip and R, theta' without
+    (same gamma and v, gamma_dot = 0). Paper A's words ("the ratio of the slip radius
+    against the ideal radius") agree with eq 21; its eq 20 as extracted (1 - theta_s/theta)
+    would be the reciprocal ratio. We implement eq 21. PER is 0 without slip, negative when
+    slip widens the turn (R_s > R, e.g. alpha = beta > 0 at gamma > 0), positive when it
+    tightens it.
     Arguments broadcast against each other (numpy rules).
 
     Where sin(gamma + beta - alpha) = 0 the ratio is undefined: at gamma = 0 with
