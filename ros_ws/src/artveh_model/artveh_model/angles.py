@@ -26,12 +26,16 @@ def wrap_angle(a: float | ArrayLike) -> float | NDArray[np.float64]:
     Args:
         a: Angle(s) [rad], a scalar or an array.
 
+    Angles already in [-pi, pi) are returned unchanged (bit-exact).
+
     Returns:
         The wrapped angle(s) [rad]: a Python float for a scalar input, else an array of the
         input's shape.
     """
     if np.ndim(a) == 0:
         x = float(a)  # type: ignore[arg-type]
+        if -math.pi <= x < math.pi:
+            return x  # already wrapped: return it bit-exact (no (x + pi) - pi rounding)
         w = math.fmod(x + math.pi, _TWO_PI)
         if w < 0.0:
             w += _TWO_PI
@@ -43,4 +47,4 @@ def wrap_angle(a: float | ArrayLike) -> float | NDArray[np.float64]:
     arr = np.asarray(a, dtype=np.float64)
     w_arr = np.mod(arr + math.pi, _TWO_PI) - math.pi
     w_arr = np.where(w_arr >= math.pi, w_arr - _TWO_PI, w_arr)
-    return w_arr
+    return np.where((arr >= -math.pi) & (arr < math.pi), arr, w_arr)
