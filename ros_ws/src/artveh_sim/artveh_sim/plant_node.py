@@ -1,0 +1,223 @@
+"""Plant simulator node: the vehicle model integrated in time, publishing /clock and state.
+
+Thin wrapper around :class:`artveh_sim.plant_core.PlantSimulator`. Lockstep (default): it
+publishes the state of tick k and advances only when the command stamped for tick k has
+arrived (re-publishing tick k after ``resend_timeout`` wall seconds without one). Realtime:
+it advances on a wall timer with the latest command, holding a stale command for
+``hold_timeout`` and then stopping the vehicle (articulation rate and speed zero).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from artveh_model.errors import ArtvehError
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
+from artveh_sim.plant_core import Measurement, PlantSimulator
+from artveh_sim.world_markers import world_markers
+
+STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def _param(node: Node, name: str, default, description: str, read_only: bool = True):
+    return node.declare_parameter(
+        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+
+
+class PlantNode(Node):
+    """Publishes the simulated vehicle's state and applies the articulation-rate command."""
+
+    def __init__(self) -> None:
+        super().__init__("plant")
+        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle, speed, slip, obstacles).")
+        self.realtime = _param(self, "realtime", False, "Advance on the wall clock instead of lockstep.")
+        self.resend_timeout = _param(self, "resend_timeout", 1.0,
+                                     "Lockstep: wall seconds without a command before tick k is re-published.")
+        self.hold_timeout = _param(self, "hold_timeout", 0.5,
+                                   "Realtime: wall seconds a command is held before the vehicle stops.")
+        autostart = _param(self, "autostart", True,
+                           "Start at once (after min_subscribers); false: wait for the ~/start service.")
+        self.min_subscribers = _param(self, "min_subscribers", 1,
+                                      "Subscribers /vehicle/odom must have before tick 0 is published.")
+        if not path:
+            raise ArtvehError("parameter scenario_file is required")
+        self.scenario = load_scenario(path)
+        self.sim = PlantSimulator(self.scenario)
+
+        self.pub_clock = self.create_publisher(Clock, "/clock", STATE_QOS)
+        self.pub_slip = self.create_publisher(Vector3Stamped, "/vehicle/slip", STATE_QOS)
+        self.pub_joint = self.create_publisher(JointState, "/vehicle/joint_states", STATE_QOS)
+        self.pub_footprint = self.create_publisher(PolygonStamped, "/vehicle/footprint", STATE_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/plant/diagnostics", STATE_QOS)
+        self.pub_odom = self.create_publisher(Odometry, "/vehicle/odom", STATE_QOS)
+        self.pub_markers = self.create_publisher(MarkerArray, "/world/markers", LATCHED_QOS)
+        self.create_subscription(JointState, "/vehicle/cmd_articulation", self._on_command, STATE_QOS)
+        self.create_service(Trigger, "~/start", self._on_start)
+
+        self.started = False
+        self.start_requested = bool(autostart)
+        self.rejected = 0
+        self.latest_cmd: float | None = None
+        self.latest_cmd_wall = 0.0
+        self.last_publish_wall = 0.0
+        self.stopped = False
+        self.pub_markers.publish(world_markers(self.scenario))
+        period = self.scenario.control_period if self.realtime else 0.05
+        self.timer = self.create_timer(period, self._on_timer)
+        self.get_logger().info(
+            f"plant ready: scenario '{self.scenario.name}', {'realtime' if self.realtime else 'lockstep'}, "
+            f"Ts={self.scenario.control_period}s, {self.sim.substeps} sub-steps")
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.start_requested = True
+        response.success = True
+        response.message = "started" if self.started else "starting"
+        return response
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            idx = list(msg.name).index("articulation")
+            rate = float(msg.velocity[idx])
+        except (ValueError, IndexError):
+            self._reject("a command without an 'articulation' velocity")
+            return
+        if not all_finite([rate]):
+            self._reject(f"a non-finite command ({rate})")
+            return
+        self.latest_cmd, self.latest_cmd_wall = rate, time.monotonic()
+        if self.realtime or not self.started or self.sim.finished:
+            return
+        if stamp_to_ns(msg.header.stamp) != self.sim.stamp_ns:
+            return  # an answer to another tick (late duplicate)
+        self.sim.advance(rate)
+        self._publish_state()
+
+    def _on_timer(self) -> None:
+        if not self.started:
+            if self.start_requested and self.pub_odom.get_subscription_count() >= self.min_subscribers:
+                self.started = True
+                self.get_logger().info("tick 0 published; running")
+                self._publish_state()
+            return
+        if self.realtime:
+            self._realtime_tick()
+        elif not self.sim.finished and time.monotonic() - self.last_publish_wall > self.resend_timeout:
+            self._publish_state()  # nothing answered tick k: offer it again
+
+    def _realtime_tick(self) -> None:
+        if self.sim.finished:
+            return
+        age = time.monotonic() - self.latest_cmd_wall
+        if self.latest_cmd is not None and age <= self.hold_timeout:
+            self.stopped = False
+            self.sim.advance(self.latest_cmd)
+        else:
+            if not self.stopped:
+                self.get_logger().warn("no fresh command: stopping the vehicle")
+            self.stopped = True
+            self.sim.advance(0.0, speed_override=0.0)
+        self._publish_state()
+
+    def _reject(self, what: str) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    # ------------------------------------------------------------------ publishing
+    def _publish_state(self) -> None:
+        m: Measurement = self.sim.measurement
+        stamp = set_stamp(Time(), m.stamp_ns)
+        self.pub_clock.publish(Clock(clock=stamp))
+
+        slip = Vector3Stamped()
+        slip.header.stamp, slip.header.frame_id = stamp, "front_body"
+        slip.vector.x, slip.vector.y = m.beta, m.alpha
+        self.pub_slip.publish(slip)
+
+        joint = JointState()
+        joint.header.stamp = stamp
+        joint.name, joint.position, joint.velocity = ["articulation"], [float(m.state[3])], [m.gamma_dot]
+        self.pub_joint.publish(joint)
+
+        fp = PolygonStamped()
+        fp.header.stamp, fp.header.frame_id = stamp, "map"
+        fp.polygon.points = [Point32(x=float(x), y=float(y)) for x, y in self.sim.footprint_outline()]
+        self.pub_footprint.publish(fp)
+
+        self.pub_diag.publish(self._diagnostics(m, stamp))
+
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "map", "front_body"
+        odom.pose.pose.position.x, odom.pose.pose.position.y = float(m.state[0]), float(m.state[1])
+        set_yaw(odom.pose.pose.orientation, float(m.state[2]))
+        odom.twist.twist.linear.x, odom.twist.twist.angular.z = m.speed, m.heading_rate
+        self.pub_odom.publish(odom)
+        self.last_publish_wall = time.monotonic()
+
+    def _diagnostics(self, m: Measurement, stamp: Time) -> DiagnosticArray:
+        status = DiagnosticStatus(name="plant", hardware_id="artveh_sim")
+        if m.collision:
+            status.level, status.message = DiagnosticStatus.ERROR, "collision"
+        elif self.stopped:
+            status.level, status.message = DiagnosticStatus.WARN, "stopped: no fresh command"
+        elif self.sim.finished:
+            status.level, status.message = DiagnosticStatus.OK, "finished"
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "running"
+
+        def fmt(v: float) -> str:
+            return "inf" if math.isinf(v) else f"{v:.6f}"
+
+        status.values = [
+            KeyValue(key="tick", value=str(m.tick)),
+            KeyValue(key="collision", value=str(m.collision).lower()),
+            KeyValue(key="collided_ever", value=str(self.sim.collided_ever).lower()),
+            KeyValue(key="clearance_front", value=fmt(m.clearance_front)),
+            KeyValue(key="clearance_rear", value=fmt(m.clearance_rear)),
+            KeyValue(key="finished", value=str(self.sim.finished).lower()),
+            KeyValue(key="rejected_commands", value=str(self.rejected)),
+        ]
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp
+        arr.status = [status]
+        return arr
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``ros2 run artveh_sim plant``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlantNode()
+        rclpy.spin(node)
+    except ArtvehError as exc:
+        print(f"plant: {exc}", flush=True)
+        raise SystemExit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,87 @@
+"""Range-sensor emulator node: a noisy limited-range LaserScan from the front body.
+
+On each /vehicle/odom it casts the scenario's obstacles (:class:`artveh_sim.ray_cast.RangeSensor`)
+and publishes /scan stamped with the odometry it answers. The noise of tick k is drawn from
+a generator seeded with ``(seed, stamp)``, so a run is reproducible and a re-published tick
+gives the same scan.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rclpy
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import LaserScan
+
+from artveh_model.errors import ArtvehError
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import all_finite, stamp_to_ns, yaw_of
+from artveh_sim.ray_cast import RangeSensor
+
+STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class RangeSensorNode(Node):
+    """Publishes /scan for every odometry message."""
+
+    def __init__(self) -> None:
+        super().__init__("range_sensor")
+
+        def param(name, default, description):
+            return self.declare_parameter(
+                name, default, ParameterDescriptor(description=description, read_only=True)).value
+
+        path = param("scenario_file", "", "Scenario YAML (obstacles, sensor settings, seed).")
+        if not path:
+            raise ArtvehError("parameter scenario_file is required")
+        scenario = load_scenario(path)
+        s = scenario.sensor
+        self.seed = int(param("seed", scenario.seed, "Noise seed (default: the scenario's seed)."))
+        self.sensor = RangeSensor(scenario.obstacle_geometries(), max_range=s.range, fov=s.fov,
+                                  beams=s.beams, noise_std=s.noise_std, min_range=s.min_range)
+        self.pub = self.create_publisher(LaserScan, "/scan", STATE_QOS)
+        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
+        self.rejected = 0
+
+    def _on_odom(self, odom: Odometry) -> None:
+        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        if not all_finite([p.x, p.y, q.x, q.y, q.z, q.w]):
+            self.rejected += 1
+            self.get_logger().warn("rejected odometry with NaN/inf", throttle_duration_sec=1.0)
+            return
+        rng = np.random.default_rng([self.seed, stamp_to_ns(odom.header.stamp)])
+        ranges = self.sensor.scan(p.x, p.y, yaw_of(q), rng)
+        msg = LaserScan()
+        msg.header.stamp, msg.header.frame_id = odom.header.stamp, "front_body"
+        msg.angle_min = self.sensor.angle_min
+        msg.angle_increment = self.sensor.angle_increment
+        msg.angle_max = self.sensor.angle_min + self.sensor.angle_increment * (self.sensor.beams - 1)
+        msg.range_min, msg.range_max = self.sensor.min_range, self.sensor.max_range
+        msg.ranges = ranges.astype(np.float32).tolist()
+        self.pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``ros2 run artveh_sim range_sensor``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = RangeSensorNode()
+        rclpy.spin(node)
+    except ArtvehError as exc:
+        print(f"range_sensor: {exc}", flush=True)
+        raise SystemExit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
