@@ -1,0 +1,229 @@
+"""The controller bank: one :class:`LinearMpc` per operating region, all built at start-up.
+
+Tables (``bank_specs``):
+
+* ``paper_c``: Paper C Table 1, 12 controllers. Controller i is linearised at its region's
+  *nominal* point, which the paper defines as the centre of the region
+  (``v0 - xi <= v <= v0 + xi``, ``beta0 - psi <= beta <= beta0 + psi``, Paper C section 4):
+  speeds 0.5, 1.5, 2.5 m/s and slips at the slip-band centres (e.g. controller 2:
+  v0 = 0.5, beta0 = 0.03). The rear slip alpha0 (Paper C's model needs one; its selector
+  ignores alpha) follows ``alpha_rule``:
+
+  - ``"coupled"`` (default): the coupled rear slip of Paper C's simulations,
+    ``alpha = asin(-l2/(l1+l2) sin(gamma))``, evaluated at the articulation gamma0 that
+    holds a straight course under beta0 (``gamma0 + beta0 - alpha(gamma0) = 0``); this is
+    the path-independent steady state, alpha0 ~ l2 beta0 / (l1 + 2 l2). The paper's remark
+    that "alpha has the opposite sign of beta" refers to alpha vs gamma; in this steady
+    state gamma0 < 0 for beta0 > 0, so alpha0 has the sign of beta0.
+  - ``"opposite"``: alpha0 = -beta0 (a literal reading of the remark).
+  - ``"zero"``: alpha0 = 0.
+
+* ``paper_b``: Paper B's 3 sets at v = 2 m/s, slip at the set centres (0.01, 0.03, 0.065)
+  with alpha0 = beta0 (Paper B assumes both slip angles equal, section 3).
+
+Weights: every controller has its own :class:`MpcWeights` (``default_weights``); the paper
+gives no numbers, only that each was tuned for its region. Our rule (documented, tested in
+closed loop): Q on ``[e_d, e_h, ec_hat]`` fixed in spatial terms, and R, N scaled with the
+nominal speed so that the spatial response is similar in every speed band.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from artveh_model.params import VehicleParams
+
+from .errors import MpcConfigError
+from .qp import LinearMpc, MpcResult, MpcSettings, MpcWeights
+from .selector import Region, paper_b_regions, paper_c_regions
+
+__all__ = [
+    "ControllerSpec",
+    "alpha_nominal",
+    "default_weights",
+    "bank_specs",
+    "ControllerBank",
+]
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """One controller of a bank.
+
+    Attributes:
+        index: Controller number (1-based, as in the tables).
+        region: Its operating region (for the selector).
+        v0: Nominal speed [m/s] of the linearisation.
+        beta0: Nominal front slip [rad].
+        alpha0: Nominal rear slip [rad].
+        weights: Its cost weights.
+        variant: Error-model B variant, "paper_c" or "paper_b".
+    """
+
+    index: int
+    region: Region
+    v0: float
+    beta0: float
+    alpha0: float
+    weights: MpcWeights
+    variant: str = "paper_c"
+
+
+def alpha_nominal(beta0: float, p: VehicleParams, rule: str = "coupled") -> float:
+    """Nominal rear slip for a controller linearised at front slip beta0.
+
+    Args:
+        beta0: Nominal front slip [rad].
+        p: Vehicle parameters.
+        rule: "coupled", "opposite" or "zero" (module docstring).
+
+    Returns:
+        alpha0 [rad].
+    """
+    if rule == "zero":
+        return 0.0
+    if rule == "opposite":
+        return -float(beta0)
+    if rule != "coupled":
+        raise MpcConfigError(f"alpha rule must be 'coupled', 'opposite' or 'zero', got {rule!r}")
+    k = p.l2 / p.wheelbase
+    g = -float(beta0)  # fixed point of gamma = alpha(gamma) - beta0 (a contraction, |d alpha/d gamma| <= k < 1)
+    for _ in range(100):
+        g_new = math.asin(-k * math.sin(g)) - beta0
+        if abs(g_new - g) < 1e-15:
+            g = g_new
+            break
+        g = g_new
+    return math.asin(-k * math.sin(g))
+
+
+def default_weights(v0: float) -> MpcWeights:
+    """The weights of a controller linearised at nominal speed v0 [m/s].
+
+    Q = diag(q_d, q_h, q_c) on ``[e_d, e_h, ec_hat]``; R on du and N on u grow with v0^2:
+    the same path-space manoeuvre needs an articulation rate proportional to v, so this
+    keeps the trade-off between path error and steering effort the same in every band.
+    """
+    s = max(float(v0), 0.25)
+    return MpcWeights(q=(10.0, 2.0, 1.0), r=0.5 / s**2, n=0.05 / s**2)
+
+
+def bank_specs(
+    table: str,
+    p: VehicleParams,
+    variant: str | None = None,
+    alpha_rule: str = "coupled",
+    weights: MpcWeights | Sequence[MpcWeights] | None = None,
+) -> list[ControllerSpec]:
+    """The controller specifications of a table.
+
+    Args:
+        table: "paper_c" (12) or "paper_b" (3).
+        p: Vehicle parameters.
+        variant: Error-model variant of the B matrix; None: same as the table.
+        alpha_rule: Paper C's nominal rear slip rule (see :func:`alpha_nominal`).
+        weights: None for :func:`default_weights`; one MpcWeights for all; or one per
+            controller.
+
+    Returns:
+        The specs in table order.
+    """
+    var = table if variant is None else variant
+    if var not in ("paper_c", "paper_b"):
+        raise MpcConfigError(f"variant must be 'paper_c' or 'paper_b', got {var!r}")
+    if table == "paper_c":
+        regions = paper_c_regions()
+        nominal = [
+            (r.speed.centre, r.slip.centre, alpha_nominal(r.slip.centre, p, alpha_rule)) for r in regions
+        ]
+    elif table == "paper_b":
+        regions = paper_b_regions()
+        nominal = [(2.0, r.slip.centre, r.slip.centre) for r in regions]
+    else:
+        raise MpcConfigError(f"table must be 'paper_c' or 'paper_b', got {table!r}")
+    if weights is None:
+        ws = [default_weights(v0) for v0, _, _ in nominal]
+    elif isinstance(weights, MpcWeights):
+        ws = [weights] * len(regions)
+    else:
+        ws = list(weights)
+        if len(ws) != len(regions):
+            raise MpcConfigError(f"table {table} needs {len(regions)} weight sets, got {len(ws)}")
+    return [
+        ControllerSpec(r.index, r, v0, b0, a0, w, var)
+        for r, (v0, b0, a0), w in zip(regions, nominal, ws)
+    ]
+
+
+class ControllerBank:
+    """All controllers of a table, each with its own OSQP problem built once.
+
+    Switching is bumpless: the input of the previous tick is part of every controller's
+    initial state (its du term starts from it), and the incoming controller is warm-started
+    from the outgoing controller's plan (:meth:`LinearMpc.seed`).
+
+    Args:
+        specs: Controller specifications (e.g. from :func:`bank_specs`).
+        p: Vehicle parameters.
+        settings: Shared horizons, bounds and solver settings.
+    """
+
+    def __init__(self, specs: Sequence[ControllerSpec], p: VehicleParams, settings: MpcSettings) -> None:
+        if not specs:
+            raise MpcConfigError("a bank needs at least one controller")
+        self.specs = {s.index: s for s in specs}
+        if len(self.specs) != len(specs):
+            raise MpcConfigError("duplicate controller numbers in the bank")
+        self.settings = settings
+        self.params = p
+        self.controllers: dict[int, LinearMpc] = {
+            s.index: LinearMpc.from_error_model(s.v0, s.beta0, s.alpha0, p, s.weights, settings, s.variant)
+            for s in specs
+        }
+        self._last_index: int | None = None
+        self._last_plan: np.ndarray | None = None
+
+    @property
+    def indices(self) -> list[int]:
+        """Controller numbers in the bank."""
+        return sorted(self.controllers)
+
+    def __getitem__(self, index: int) -> LinearMpc:
+        return self.controllers[index]
+
+    def reset(self) -> None:
+        """Forget the last active controller and plan (and every warm start)."""
+        self._last_index = None
+        self._last_plan = None
+        for c in self.controllers.values():
+            c.reset_warm_start()
+
+    def note_plan(self, index: int, u_plan: ArrayLike | None) -> None:
+        """Tell the bank which plan is being followed (also when it came from a fallback)."""
+        self._last_index = index
+        self._last_plan = None if u_plan is None else np.asarray(u_plan, dtype=np.float64).copy()
+
+    def solve(self, index: int, x: ArrayLike, u_prev: float) -> MpcResult:
+        """Solve controller ``index`` for state x = [e_d, e_h, ec_hat, gamma].
+
+        Args:
+            index: Controller number.
+            x: MPC state.
+            u_prev: The input applied over the last period [rad/s].
+
+        Returns:
+            The controller's :class:`MpcResult` (the bank records its plan when ok).
+        """
+        if index not in self.controllers:
+            raise MpcConfigError(f"controller {index} is not in the bank {self.indices}")
+        ctrl = self.controllers[index]
+        if self._last_index is not None and index != self._last_index and self._last_plan is not None:
+            ctrl.seed(x, u_prev, self._last_plan)
+        res = ctrl.solve(x, u_prev)
+        if res.ok:
+            self.note_plan(index, res.u_plan)
+        return res

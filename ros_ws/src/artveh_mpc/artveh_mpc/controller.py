@@ -1,0 +1,388 @@
+"""The path-following controller of one tick: selector + bank + fallback + saturation.
+
+``PathController.step`` is what the node calls once per tick (and what the ROS-free
+closed-loop harness calls): converter errors, measured speed, slip and articulation in,
+one safe articulation-rate command out. ``OpenLoopController`` serves the open-loop
+scenarios from the same node.
+
+Every command, whatever produced it, is finally projected onto
+
+* ``|gamma_dot| <= rate_max`` (when set), and
+* ``|gamma + Ts * gamma_dot| <= gamma_max``, i.e. the articulation after the period stays
+  within its bound (the plant holds gamma_dot over the period, so gamma moves linearly and
+  the bound holds over the whole period, not only at the samples),
+
+and a non-finite result becomes 0.0. So |gamma| never exceeds the bound in closed loop,
+even when OSQP returns an inaccurate solution, and NaN never reaches the command.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from artveh_model.kinematics import rk4_step
+from artveh_model.params import VehicleParams
+from artveh_model.schedule import PiecewiseConstant
+
+from .bank import ControllerBank, bank_specs
+from .errors import MpcConfigError
+from .fallback import FallbackChain, FallbackConfig, FallbackLevel
+from .feedback import model_state
+from .qp import MpcResult, MpcSettings, MpcWeights
+from .selector import ModeSelector
+
+__all__ = [
+    "ControlOutput",
+    "FixedMode",
+    "PathController",
+    "OpenLoopController",
+    "predict_path",
+    "saturate",
+    "controller_from_config",
+]
+
+
+def saturate(u: float, gamma: float, ts: float, gamma_max: float, rate_max: float | None) -> float:
+    """Project a command onto the rate bound and the articulation bound over one period.
+
+    Args:
+        u: Candidate gamma_dot [rad/s].
+        gamma: Measured articulation [rad]; non-finite: the command is 0.
+        ts: Period over which u is held [s].
+        gamma_max: Articulation bound [rad].
+        rate_max: Rate bound [rad/s] or None.
+
+    Returns:
+        A finite gamma_dot [rad/s].
+    """
+    if not (math.isfinite(u) and math.isfinite(gamma)):
+        return 0.0
+    if rate_max is not None:
+        u = min(max(u, -rate_max), rate_max)
+    lo = (-gamma_max - gamma) / ts
+    hi = (gamma_max - gamma) / ts
+    if lo > hi:  # cannot happen for finite inputs; keep it total anyway
+        return 0.0
+    # If gamma is already outside the bound, this still moves it back (lo > 0 or hi < 0).
+    return float(min(max(u, lo), hi))
+
+
+class FixedMode:
+    """A 'selector' for the single-controller mode: always the same controller."""
+
+    def __init__(self, index: int) -> None:
+        self.index = int(index)
+        self.active: int | None = None
+
+    def reset(self) -> None:
+        """Nothing to forget beyond the first call."""
+        self.active = None
+
+    def select(self, v: float, beta: float, t: float) -> int:  # noqa: ARG002 - same signature as ModeSelector
+        """The fixed controller number."""
+        self.active = self.index
+        return self.index
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """The outcome of one tick.
+
+    Attributes:
+        u: Commanded gamma_dot [rad/s], finite and saturated.
+        mode: Active controller number.
+        level: Fallback level of this tick.
+        result: The MPC result (``ok`` False on a failure or a bad state).
+        u_plan: The inputs being followed, u_plan[0] == u before saturation (for the
+            predicted path), shape (>= 1,).
+        stop_requested: True at fallback level 3.
+        switched: The mode changed at this tick.
+        x_model: The MPC state [e_d, e_h, ec_hat, gamma] used (may be NaN when rejected).
+    """
+
+    u: float
+    mode: int
+    level: FallbackLevel
+    result: MpcResult
+    u_plan: NDArray[np.float64]
+    stop_requested: bool
+    switched: bool
+    x_model: NDArray[np.float64] = field(default_factory=lambda: np.full(4, math.nan))
+
+
+class PathController:
+    """Switching (or single) MPC with fallback and saturation.
+
+    Args:
+        bank: The controllers.
+        selector: A :class:`ModeSelector` (switching) or :class:`FixedMode` (single).
+        p: Vehicle parameters.
+        slip_compensation: Form the MPC state with the measured slip (``feedback``).
+        fallback: Fallback thresholds.
+    """
+
+    def __init__(
+        self,
+        bank: ControllerBank,
+        selector: ModeSelector | FixedMode,
+        p: VehicleParams,
+        slip_compensation: bool = True,
+        fallback: FallbackConfig | None = None,
+    ) -> None:
+        self.bank = bank
+        self.selector = selector
+        self.params = p
+        self.settings: MpcSettings = bank.settings
+        self.slip_compensation = bool(slip_compensation)
+        self.fallback = FallbackChain(self.settings.control_horizon, fallback)
+        self.u_prev = 0.0
+        self._mode: int | None = None
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def build(
+        cls,
+        p: VehicleParams,
+        ts: float,
+        kind: str = "switching",
+        table: str = "paper_c",
+        index: int | None = None,
+        model: str | None = None,
+        horizon: int = 10,
+        control_horizon: int = 5,
+        first_step: int = 1,
+        ed_max: float = 0.2,
+        rate_max: float | None = None,
+        hysteresis_speed: float = 0.0,
+        hysteresis_slip: float = 0.0,
+        min_dwell: float = 0.0,
+        alpha_rule: str = "coupled",
+        weights: MpcWeights | None = None,
+        slip_compensation: bool = True,
+        fallback: FallbackConfig | None = None,
+        solver: dict | None = None,
+    ) -> PathController:
+        """A controller from the scenario's controller settings (plain arguments).
+
+        Args:
+            p: Vehicle parameters (gamma bound; rate bound when ``rate_max`` is None).
+            ts: Control period [s].
+            kind: "switching" or "single".
+            table: "paper_c" or "paper_b".
+            index: Controller number for "single".
+            model: Error-model variant; None: same as the table.
+            horizon: Np.
+            control_horizon: Nc.
+            first_step: Nw.
+            ed_max: Soft bound on |e_d| [m] (Paper B: also on |e_h|, |ec_hat|).
+            rate_max: |gamma_dot| bound [rad/s]; None: p.max_articulation_rate.
+            hysteresis_speed: Selector hysteresis [m/s].
+            hysteresis_slip: Selector hysteresis [rad].
+            min_dwell: Selector dwell [s].
+            alpha_rule: Nominal rear slip rule of Paper C's controllers.
+            weights: One weight set for every controller; None: per-controller defaults.
+            slip_compensation: See ``feedback.model_state``.
+            fallback: Fallback thresholds.
+            solver: Extra :class:`MpcSettings` fields (eps_abs, max_iter, ...).
+
+        Returns:
+            The controller, with every OSQP problem set up.
+        """
+        if kind not in ("switching", "single"):
+            raise MpcConfigError(f"kind must be 'switching' or 'single', got {kind!r}")
+        rmax = rate_max if rate_max is not None else p.max_articulation_rate
+        soft = (ed_max, math.inf, math.inf) if table == "paper_c" else (ed_max, ed_max, ed_max)
+        settings = MpcSettings(
+            ts=ts,
+            horizon=horizon,
+            control_horizon=control_horizon,
+            first_step=first_step,
+            gamma_max=p.max_articulation,
+            rate_max=rmax,
+            soft_bounds=soft,
+            **(solver or {}),
+        )
+        specs = bank_specs(table, p, model, alpha_rule, weights)
+        if kind == "single":
+            if index is None or index not in {s.index for s in specs}:
+                raise MpcConfigError(f"single needs an index in 1..{len(specs)} for table {table}, got {index!r}")
+            bank = ControllerBank([s for s in specs if s.index == index], p, settings)
+            selector: ModeSelector | FixedMode = FixedMode(index)
+        else:
+            bank = ControllerBank(specs, p, settings)
+            selector = ModeSelector([s.region for s in specs], hysteresis_speed, hysteresis_slip, min_dwell)
+        return cls(bank, selector, p, slip_compensation, fallback)
+
+    # ------------------------------------------------------------------ per tick
+
+    @property
+    def mode(self) -> int | None:
+        """The last active controller number."""
+        return self._mode
+
+    def reset(self) -> None:
+        """Back to the initial condition (no plan, zero previous input)."""
+        self.bank.reset()
+        self.selector.reset()
+        self.fallback.reset()
+        self.u_prev = 0.0
+        self._mode = None
+
+    def step(
+        self,
+        t: float,
+        e_d: float,
+        e_h: float,
+        e_c: float,
+        v: float,
+        beta: float,
+        alpha: float,
+        gamma: float,
+    ) -> ControlOutput:
+        """One control tick.
+
+        Args:
+            t: Time of the state [s].
+            e_d: Lateral error [m].
+            e_h: Heading error [rad] (body heading minus path tangent).
+            e_c: Curvature error [1/m] (converter convention).
+            v: Measured speed [m/s].
+            beta: Measured front slip [rad].
+            alpha: Measured rear slip [rad].
+            gamma: Measured articulation [rad].
+
+        Returns:
+            The command and everything the node reports about it. Never raises on data.
+        """
+        s = self.settings
+        prev_mode = self._mode
+        mode = self.selector.select(v, beta, t)
+        self._mode = mode
+        switched = prev_mode is not None and mode != prev_mode
+        x = model_state(e_d, e_h, e_c, gamma, beta, alpha, self.params, self.slip_compensation)
+        res = self.bank.solve(mode, x, self.u_prev)
+        if res.ok:
+            self.fallback.success(res.u_plan)
+            u_raw, level, plan = res.u, FallbackLevel.NONE, res.u_plan
+        else:
+            safe: float | None = None
+            if np.all(np.isfinite(x)) and math.isfinite(self.u_prev):
+                k = self.bank[mode].first_move_gain
+                xa = np.array([x[0], x[1], x[2], x[3], self.u_prev])
+                safe = float(k @ xa)
+            u_raw, level, plan = self.fallback.failure(safe)
+            self.bank.note_plan(mode, plan)
+        u = saturate(u_raw, gamma, s.ts, s.gamma_max, s.rate_max)
+        self.u_prev = u
+        return ControlOutput(
+            u=u,
+            mode=mode,
+            level=level,
+            result=res,
+            u_plan=np.asarray(plan, dtype=np.float64),
+            stop_requested=level == FallbackLevel.STOP,
+            switched=switched,
+            x_model=x,
+        )
+
+
+class OpenLoopController:
+    """The scenario's articulation-rate schedule as the command (open-loop scenarios).
+
+    Args:
+        schedule: gamma_dot [rad/s] over time [s].
+        rate_max: Optional |gamma_dot| bound [rad/s] applied to the schedule.
+    """
+
+    def __init__(self, schedule: PiecewiseConstant, rate_max: float | None = None) -> None:
+        self.schedule = schedule
+        self.rate_max = rate_max
+
+    def step(self, t: float) -> float:
+        """gamma_dot [rad/s] at time t [s] (0.0 for a non-finite t)."""
+        if not math.isfinite(t):
+            return 0.0
+        u = float(self.schedule.at(t))
+        if self.rate_max is not None:
+            u = min(max(u, -self.rate_max), self.rate_max)
+        return u if math.isfinite(u) else 0.0
+
+
+def predict_path(
+    pose: NDArray[np.float64],
+    v: float,
+    u_plan: NDArray[np.float64],
+    p: VehicleParams,
+    ts: float,
+    horizon: int,
+    beta: float = 0.0,
+    alpha: float = 0.0,
+    substeps: int = 4,
+) -> NDArray[np.float64]:
+    """Front-body poses over the horizon under the planned inputs (for /mpc/predicted_path).
+
+    Integrates the slip kinematics (``rk4_step``) from the measured pose with speed and
+    slip held at their measured values; the plan is extended by holding its last input.
+
+    Args:
+        pose: ``[x1, y1, theta1, gamma]`` [m, m, rad, rad].
+        v: Speed [m/s].
+        u_plan: Planned gamma_dot [rad/s], >= 1 entry.
+        p: Vehicle parameters.
+        ts: Period [s].
+        horizon: Number of periods.
+        beta: Front slip held [rad].
+        alpha: Rear slip held [rad].
+        substeps: RK4 steps per period.
+
+    Returns:
+        (horizon + 1, 3) ``[x1, y1, theta1]``; empty (0, 3) if any input is non-finite.
+    """
+    x = np.asarray(pose, dtype=np.float64).reshape(4)
+    plan = np.asarray(u_plan, dtype=np.float64).ravel()
+    if plan.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(plan)) and math.isfinite(v)):
+        return np.zeros((0, 3))
+    out = np.empty((horizon + 1, 3))
+    out[0] = x[:3]
+    dt = ts / substeps
+    try:
+        for n in range(horizon):
+            u = np.array([v, plan[min(n, plan.size - 1)]])
+            for _ in range(substeps):
+                x = rk4_step(x, u, p, dt, beta, alpha)
+            out[n + 1] = x[:3]
+    except Exception:  # noqa: BLE001 - a singular pose: publish nothing rather than crash
+        return np.zeros((0, 3))
+    if not np.all(np.isfinite(out)):
+        return np.zeros((0, 3))
+    return out
+
+
+def controller_from_config(cfg, p: VehicleParams, ts: float, **overrides) -> PathController:  # noqa: ANN001 - ControllerConfig
+    """:meth:`PathController.build` from a scenario's ``ControllerConfig`` (+ overrides)."""
+    kind = overrides.pop("kind", cfg.type)
+    if kind == "open_loop":
+        raise MpcConfigError("an open-loop controller config has no MPC")
+    args = dict(
+        kind=kind,
+        table=cfg.table,
+        index=cfg.index,
+        model=cfg.model,
+        horizon=cfg.horizon,
+        control_horizon=cfg.control_horizon,
+        first_step=cfg.first_step,
+        ed_max=cfg.ed_max,
+        rate_max=cfg.rate_max,
+        hysteresis_speed=cfg.hysteresis_speed,
+        hysteresis_slip=cfg.hysteresis_slip,
+        min_dwell=cfg.min_dwell,
+    )
+    for opt in ("slip_compensation", "alpha_rule"):
+        if hasattr(cfg, opt):
+            args[opt] = getattr(cfg, opt)
+    args.update(overrides)
+    return PathController.build(p, ts, **args)
