@@ -28,6 +28,7 @@ import yaml
 from numpy.typing import NDArray
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -91,7 +92,14 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
-Point2 = Annotated[list[float], Field(min_length=2, max_length=2, description="[x, y] in m")]
+def _tuple_to_list(v: Any) -> Any:
+    # Strict mode accepts only lists for list fields; Python callers often pass tuples.
+    return list(v) if isinstance(v, tuple) else v
+
+
+_Seq = BeforeValidator(_tuple_to_list)
+
+Point2 = Annotated[list[float], _Seq, Field(min_length=2, max_length=2, description="[x, y] in m")]
 
 
 def _check_schedule(points: list[Any], what: str) -> None:
@@ -171,7 +179,7 @@ class SlipRegion(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    points: list[Point2] = Field(
+    points: Annotated[list[Point2], _Seq] = Field(
         min_length=3, description="polygon vertices [[x, y], ...] [m], a valid simple polygon"
     )
     value: float = Field(gt=-_HALF_PI, lt=_HALF_PI, description="slip inside the region [rad]")
@@ -189,7 +197,7 @@ class TerrainSlipSpec(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    regions: list[SlipRegion] = Field(min_length=1, description="regions in priority order")
+    regions: Annotated[list[SlipRegion], _Seq] = Field(min_length=1, description="regions in priority order")
     default: float = Field(0.0, gt=-_HALF_PI, lt=_HALF_PI, description="slip elsewhere [rad]")
 
 
@@ -219,7 +227,7 @@ def _slip_kind(v: Any) -> str | None:
 _SLIP_SHAPES = "a number [rad], a list of {t, value} or {regions: [...], default}"
 
 SlipConstant = Annotated[float, Field(gt=-_HALF_PI, lt=_HALF_PI)]
-SlipSchedule = Annotated[list[ValuePoint], Field(min_length=1)]
+SlipSchedule = Annotated[list[ValuePoint], _Seq, Field(min_length=1)]
 
 FrontSlipSpec = Annotated[
     Union[
@@ -285,7 +293,7 @@ def _speed_kind(v: Any) -> str | None:
 SpeedSpec = Annotated[
     Union[
         Annotated[Annotated[float, Field(ge=0)], Tag("#constant")],
-        Annotated[Annotated[list[SpeedPoint], Field(min_length=1)], Tag("#schedule")],
+        Annotated[Annotated[list[SpeedPoint], _Seq, Field(min_length=1)], Tag("#schedule")],
     ],
     Discriminator(
         _speed_kind,
@@ -297,7 +305,7 @@ SpeedSpec = Annotated[
 RateSpec = Annotated[
     Union[
         Annotated[float, Tag("#constant")],
-        Annotated[Annotated[list[ValuePoint], Field(min_length=1)], Tag("#schedule")],
+        Annotated[Annotated[list[ValuePoint], _Seq, Field(min_length=1)], Tag("#schedule")],
     ],
     Discriminator(
         _speed_kind,
@@ -328,7 +336,7 @@ class WaypointsReference(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["waypoints"] = Field(description="'waypoints'")
-    points: list[Point2] = Field(
+    points: Annotated[list[Point2], _Seq] = Field(
         min_length=2, description="[[x, y], ...] [m], consecutive points distinct"
     )
     closed: bool = Field(False, description="true: the path returns from the last point to the first")
@@ -395,7 +403,7 @@ class PolygonObstacle(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["polygon"] = Field(description="'polygon'")
-    points: list[Point2] = Field(
+    points: Annotated[list[Point2], _Seq] = Field(
         min_length=3, description="vertices [[x, y], ...] [m], a valid simple polygon"
     )
 
@@ -414,7 +422,7 @@ class WallObstacle(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["wall"] = Field(description="'wall'")
-    points: list[Point2] = Field(min_length=2, description="polyline [[x, y], ...] [m]")
+    points: Annotated[list[Point2], _Seq] = Field(min_length=2, description="polyline [[x, y], ...] [m]")
 
     @field_validator("points")
     @classmethod
@@ -585,7 +593,7 @@ class Scenario(_Model):
         None, description="path to follow: {type: circle, ...} or {type: waypoints, ...}"
     )
     goal: GoalConfig | None = Field(None, description="navigation goal, instead of a reference")
-    obstacles: list[ObstacleSpec] = Field(
+    obstacles: Annotated[list[ObstacleSpec], _Seq] = Field(
         default_factory=list, description="static obstacles: circle, polygon or wall"
     )
     sensor: SensorConfig = Field(default_factory=SensorConfig, description="range sensor")
