@@ -1,0 +1,172 @@
+"""Coordinate converter node: /planner/path + vehicle state -> /converter/error_state.
+
+Thin wrapper around :class:`artveh_planner.converter_core.PathErrorTracker` following the
+lockstep protocol of ``docs/architecture.md`` (step 4):
+
+* on ``/vehicle/odom`` (k) + ``/vehicle/joint_states`` (k), and, when ``path_per_tick`` is
+  true (navigation), ``/planner/path`` stamped ``t_k`` too (exact stamps, via
+  :class:`artveh_model.sync.StampSync`), it publishes ``/converter/error_state``
+  (geometry_msgs/Vector3Stamped: x = e_d [m], y = e_h [rad], z = e_c [1/m]) stamped ``t_k``,
+  frame ``map``;
+* reference mode (``path_per_tick`` false): the path is the planner's latched
+  (TRANSIENT_LOCAL) message; a tick that completes before the path has arrived waits and is
+  answered as soon as the path comes;
+* an odometry message for the stamp already answered re-publishes the cached answer
+  (a re-sent tick);
+* messages with NaN or inf are rejected at the subscriber (logged, counted). In navigation
+  mode a rejected path for tick k still completes tick k with the previous path, so the
+  lockstep never stalls on it; with no previous path the tick is not answered.
+
+A new path re-localises the tracker globally once; a path equal to the previous one (the
+planner re-publishes its plan between updates) keeps the windowed match.
+"""
+from __future__ import annotations
+
+import rclpy
+from geometry_msgs.msg import Vector3Stamped
+from nav_msgs.msg import Odometry, Path
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from artveh_model.errors import ArtvehError
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import stamp_to_ns
+from artveh_model.sync import StampSync
+
+from .converter_core import PathErrorTracker, TrackerConfig
+from .messages import joint_articulation, odom_state, path_points
+
+STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+_KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
+
+
+def _param(node: Node, name: str, default, description: str, read_only: bool = True):
+    return node.declare_parameter(
+        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+
+
+class ConverterNode(Node):
+    """Publishes [e_d, e_h, e_c] of the front body against the planner's path."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("converter", **kwargs)
+        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle geometry).")
+        self.path_per_tick = bool(_param(
+            self, "path_per_tick", False,
+            "Navigation mode: wait for /planner/path stamped t_k for every tick (else the "
+            "latched reference path is used)."))
+        behind = _param(self, "window_behind", 2.0, "Nearest-point search window behind the last match [m].")
+        ahead = _param(self, "window_ahead", 6.0, "Nearest-point search window ahead of the last match [m].")
+        baseline = _param(self, "curvature_baseline", 0.5, "Path curvature stencil half length [m].")
+        if not path:
+            raise ArtvehError("parameter scenario_file is required")
+        scenario = load_scenario(path)
+        self.tracker = PathErrorTracker(
+            scenario.vehicle_params(),
+            TrackerConfig(window_behind=float(behind), window_ahead=float(ahead),
+                          curvature_baseline=float(baseline)))
+        required = {"odom", "joint", "path"} if self.path_per_tick else {"odom", "joint"}
+        self.sync = StampSync(required)
+        self.pub = self.create_publisher(Vector3Stamped, "/converter/error_state", STATE_QOS)
+        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
+        self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
+        self.create_subscription(Path, "/planner/path", self._on_path,
+                                 STATE_QOS if self.path_per_tick else LATCHED_QOS)
+        self.rejected = 0
+        self.answered_ns: int | None = None
+        self.cached: Vector3Stamped | None = None
+        self.waiting: dict | None = None  # reference mode: a complete tick waiting for the path
+        self.get_logger().info(
+            f"converter ready: {'navigation (path per tick)' if self.path_per_tick else 'reference (latched path)'}")
+
+    # ------------------------------------------------------------------ callbacks
+    def _reject(self, what: str) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        state = odom_state(msg)
+        if state is None:
+            self._reject("odometry with NaN/inf")
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns == self.answered_ns and self.cached is not None:
+            self.pub.publish(self.cached)  # a re-sent tick: answer again
+            return
+        self._add("odom", ns, (state, msg.header.stamp))
+
+    def _on_joint(self, msg: JointState) -> None:
+        gamma = joint_articulation(msg)
+        if gamma is None:
+            self._reject("joint state without a finite 'articulation' position")
+            return
+        self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
+
+    def _on_path(self, msg: Path) -> None:
+        pts = path_points(msg)
+        if not self.path_per_tick:
+            if pts is None:
+                self._reject("path with NaN/inf or fewer than two distinct points")
+                return
+            self.tracker.set_path(pts)
+            if self.waiting is not None:
+                done, self.waiting = self.waiting, None
+                self._answer(done)
+            return
+        if pts is None:
+            self._reject("path with NaN/inf or fewer than two distinct points (keeping the previous path)")
+            if not self.tracker.has_path:
+                return
+            pts = _KEEP_PREVIOUS
+        self._add("path", stamp_to_ns(msg.header.stamp), pts)
+
+    def _add(self, name: str, ns: int, value) -> None:
+        done = self.sync.add(name, ns, value)
+        if done is not None:
+            self._answer(done)
+
+    def _answer(self, done: dict) -> None:
+        if self.path_per_tick:
+            pts = done["path"]
+            if pts is not _KEEP_PREVIOUS:
+                self.tracker.set_path(pts)
+        elif not self.tracker.has_path:
+            self.waiting = done
+            return
+        (x, y, theta, _v), stamp = done["odom"]
+        err = self.tracker.update(x, y, theta, done["joint"])
+        out = Vector3Stamped()
+        out.header.stamp = stamp
+        out.header.frame_id = "map"
+        out.vector.x, out.vector.y, out.vector.z = err.e_d, err.e_h, err.e_c
+        self.answered_ns = stamp_to_ns(stamp)
+        self.cached = out
+        self.pub.publish(out)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``ros2 run artveh_planner converter``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ConverterNode()
+        rclpy.spin(node)
+    except ArtvehError as exc:
+        print(f"converter: {exc}", flush=True)
+        raise SystemExit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

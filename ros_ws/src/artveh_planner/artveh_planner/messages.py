@@ -1,0 +1,107 @@
+"""Duck-typed message conversions for the planner and converter nodes (ROS-free).
+
+They read any object with the attributes of the ROS messages (``nav_msgs/Odometry``,
+``sensor_msgs/JointState``, ``nav_msgs/Path``, ``sensor_msgs/LaserScan``), so the nodes use
+them on real messages and tests on simple stand-ins. Every function returns ``None`` for a
+message that must be rejected (NaN or inf where a number is required, a missing joint, too
+few points), never raises on bad content: the node logs and counts the rejection.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from artveh_model.stamps import yaw_of
+
+__all__ = ["odom_state", "joint_articulation", "path_points", "scan_points_map"]
+
+JOINT_NAME = "articulation"
+
+
+def odom_state(odom: Any) -> tuple[float, float, float, float] | None:
+    """(x1 [m], y1 [m], theta1 [rad], v [m/s]) of a nav_msgs/Odometry, or None if non-finite."""
+    try:
+        p = odom.pose.pose.position
+        q = odom.pose.pose.orientation
+        vals = [float(p.x), float(p.y), float(q.x), float(q.y), float(q.z), float(q.w),
+                float(odom.twist.twist.linear.x)]
+    except (AttributeError, TypeError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in vals):
+        return None
+    if vals[2] ** 2 + vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 < 1e-12:
+        return None
+    return vals[0], vals[1], yaw_of(q), vals[6]
+
+
+def joint_articulation(js: Any) -> float | None:
+    """Articulation angle gamma [rad] from a sensor_msgs/JointState, or None.
+
+    The joint is looked up by its name ``articulation``; a missing joint, a missing position
+    or a non-finite value gives None.
+    """
+    try:
+        idx = list(js.name).index(JOINT_NAME)
+        g = float(js.position[idx])
+    except (ValueError, IndexError, AttributeError, TypeError):
+        return None
+    return g if math.isfinite(g) else None
+
+
+def path_points(path: Any) -> NDArray[np.float64] | None:
+    """(N, 2) positions [m] of a nav_msgs/Path, or None (non-finite, fewer than 2 distinct)."""
+    try:
+        pts = np.array([[float(ps.pose.position.x), float(ps.pose.position.y)] for ps in path.poses],
+                       dtype=np.float64).reshape(-1, 2)
+    except (AttributeError, TypeError, ValueError):
+        return None
+    if len(pts) < 2 or not np.all(np.isfinite(pts)):
+        return None
+    if not np.any(np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9):
+        return None
+    return pts
+
+
+def scan_points_map(scan: Any, x: float, y: float, theta: float,
+                    max_range: float | None = None) -> NDArray[np.float64] | None:
+    """Returns of a sensor_msgs/LaserScan (frame front_body at pose x, y, theta) in the map frame.
+
+    REP 117: ``+inf`` (no return), ``-inf`` (too near) and NaN (invalid beam) are beams
+    without a point, and so are ranges outside [range_min, range_max] (and beyond
+    ``max_range`` when given); they are dropped, not treated as a bad message. A scan whose
+    angles are not finite is rejected (None).
+
+    Args:
+        scan: LaserScan-like (angle_min, angle_increment, range_min, range_max, ranges).
+        x: Sensor (P1) x in the map frame [m].
+        y: Sensor (P1) y in the map frame [m].
+        theta: Sensor heading theta1 [rad].
+        max_range: Optional extra range cap [m] (the planner's sensing range).
+
+    Returns:
+        (K, 2) points [m], or None for a rejected message.
+    """
+    try:
+        a0 = float(scan.angle_min)
+        da = float(scan.angle_increment)
+        rmin = float(scan.range_min)
+        rmax = float(scan.range_max)
+        r = np.asarray(scan.ranges, dtype=np.float64)
+    except (AttributeError, TypeError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in (a0, da)) or r.ndim != 1:
+        return None
+    if not math.isfinite(rmax):
+        rmax = math.inf
+    if not math.isfinite(rmin):
+        rmin = 0.0
+    top = rmax if max_range is None else min(rmax, float(max_range))
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(r) & (r >= rmin) & (r <= top)
+    idx = np.flatnonzero(ok)
+    ang = theta + a0 + da * idx
+    rr = r[idx]
+    return np.column_stack([x + rr * np.cos(ang), y + rr * np.sin(ang)])

@@ -1,0 +1,222 @@
+"""Planner node: /planner/path and /planner/status, in reference or navigation mode.
+
+Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
+
+* **Reference mode** (the scenario has a ``reference``): publishes
+  ``Scenario.reference_polyline(path_spacing)`` once at start on ``/planner/path``
+  (TRANSIENT_LOCAL depth 1, latched, stamp 0, frame ``map``) and, on every
+  ``/vehicle/odom``, ``/planner/status`` stamped like the odometry. The status' mode is
+  ``driving``; ``distance_to_goal`` is the arc length left to the end of an open reference
+  (``inf`` for a closed one), measured with a windowed
+  :class:`~artveh_planner.converter_core.PathErrorTracker`.
+* **Navigation mode** (the scenario has a ``goal``): on ``/vehicle/odom`` (k) +
+  ``/vehicle/joint_states`` (k) + ``/scan`` (k) (exact stamps) it calls
+  :meth:`artveh_planner.bug_planner.BugPlanner.update` and publishes ``/planner/path``
+  (VOLATILE) and then ``/planner/status``, both stamped ``t_k``. The core replans every
+  ``planner.update_period`` and returns its last plan in between, so a path is published
+  for every tick (the converter waits for it). The articulation (joint_states) is part of
+  the set because the footprint check needs the rear body.
+* A message for a stamp already answered (a re-sent tick) re-publishes the cached answer;
+  messages with NaN or inf are rejected at the subscriber (scan beams that are NaN or inf
+  are "no return" by REP 117 and simply carry no point).
+
+Status (diagnostic_msgs/DiagnosticArray, one DiagnosticStatus named ``planner``): level OK
+(``driving``, ``avoiding``, ``goal_reached``), WARN (``unreachable``); message = mode;
+values (strings): ``mode``, ``distance_to_goal`` [m], ``source`` (reference|navigation) and,
+in navigation, ``behaviour``, ``replanned``, ``min_clearance`` [m], ``max_curvature`` [1/m],
+``curvature_limit`` [1/m], ``obstacle_points``, ``obstacles`` (clusters), ``hit_points``,
+``reason``, ``rejected`` (messages rejected so far).
+"""
+from __future__ import annotations
+
+import math
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry, Path
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, LaserScan
+
+from artveh_model.errors import ArtvehError
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
+from artveh_model.sync import StampSync
+
+from .bug_planner import BugPlanner, config_from_scenario
+from .converter_core import PathErrorTracker
+from .messages import joint_articulation, odom_state, scan_points_map
+
+STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def _param(node: Node, name: str, default, description: str, read_only: bool = True):
+    return node.declare_parameter(
+        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "inf" if math.isinf(v) else ("nan" if math.isnan(v) else f"{v:.6g}")
+    return str(v)
+
+
+def make_path_msg(points, stamp, frame_id: str = "map") -> Path:
+    """nav_msgs/Path of (N, 2) points; orientations along the polyline's segments."""
+    msg = Path()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    n = len(points)
+    for i in range(n):
+        ps = PoseStamped()
+        ps.header = msg.header
+        ps.pose.position.x = float(points[i][0])
+        ps.pose.position.y = float(points[i][1])
+        j0, j1 = (i, i + 1) if i + 1 < n else (i - 1, i)
+        yaw = math.atan2(points[j1][1] - points[j0][1], points[j1][0] - points[j0][0]) if n > 1 else 0.0
+        set_yaw(ps.pose.orientation, yaw)
+        msg.poses.append(ps)
+    return msg
+
+
+class PlannerNode(Node):
+    """Publishes the path to follow and the planner's status."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("planner", **kwargs)
+        path = _param(self, "scenario_file", "", "Scenario YAML (reference or goal, planner settings).")
+        spacing = float(_param(self, "path_spacing", 0.1,
+                               "Reference mode: largest distance between published path points [m]."))
+        if not path:
+            raise ArtvehError("parameter scenario_file is required")
+        self.scenario = load_scenario(path)
+        self.navigation = self.scenario.goal is not None
+        self.rejected = 0
+        self.answered_ns: int | None = None
+        self.cached: tuple[Path | None, DiagnosticArray] | None = None
+        self.pub_status = self.create_publisher(DiagnosticArray, "/planner/status", STATE_QOS)
+        if self.navigation:
+            self.core = BugPlanner(*config_from_scenario(self.scenario))
+            self.pub_path = self.create_publisher(Path, "/planner/path", STATE_QOS)
+            self.sync = StampSync({"odom", "joint", "scan"})
+            self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
+            self.create_subscription(LaserScan, "/scan", self._on_scan, STATE_QOS)
+        else:
+            if self.scenario.reference is None:
+                raise ArtvehError(f"{path}: the scenario has neither a reference nor a goal")
+            self.reference = self.scenario.reference_polyline(spacing)
+            self.progress = PathErrorTracker(self.scenario.vehicle_params())
+            self.progress.set_path(self.reference)
+            self.pub_path = self.create_publisher(Path, "/planner/path", LATCHED_QOS)
+            stamp = set_stamp(Odometry().header.stamp, 0)
+            self.pub_path.publish(make_path_msg(self.reference, stamp))
+        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
+        self.get_logger().info(
+            f"planner ready: {'navigation to goal' if self.navigation else 'reference'} mode, "
+            f"scenario '{self.scenario.name}'")
+
+    # ------------------------------------------------------------------ helpers
+    def _reject(self, what: str) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    def _status(self, stamp, mode: str, values: dict) -> DiagnosticArray:
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp
+        st = DiagnosticStatus()
+        st.name = "planner"
+        st.hardware_id = "artveh"
+        st.level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
+        st.message = mode
+        vals = {"mode": mode, **values, "rejected": self.rejected}
+        st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in vals.items()]
+        arr.status.append(st)
+        return arr
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_odom(self, msg: Odometry) -> None:
+        state = odom_state(msg)
+        if state is None:
+            self._reject("odometry with NaN/inf")
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns == self.answered_ns and self.cached is not None:
+            path_msg, status = self.cached  # a re-sent tick: answer again
+            if path_msg is not None:
+                self.pub_path.publish(path_msg)
+            self.pub_status.publish(status)
+            return
+        if not self.navigation:
+            self._reference_status(msg.header.stamp, ns, state)
+            return
+        self._add("odom", ns, (state, msg.header.stamp))
+
+    def _on_joint(self, msg: JointState) -> None:
+        gamma = joint_articulation(msg)
+        if gamma is None:
+            self._reject("joint state without a finite 'articulation' position")
+            return
+        self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns == self.answered_ns:
+            return
+        self._add("scan", ns, msg)
+
+    def _add(self, name: str, ns: int, value) -> None:
+        done = self.sync.add(name, ns, value)
+        if done is not None:
+            self._navigate(ns, done)
+
+    def _reference_status(self, stamp, ns: int, state) -> None:
+        x, y, theta, _v = state
+        err = self.progress.update(x, y, theta, 0.0)
+        status = self._status(stamp, "driving", {"distance_to_goal": err.remaining, "source": "reference"})
+        self.answered_ns = ns
+        self.cached = (None, status)
+        self.pub_status.publish(status)
+
+    def _navigate(self, ns: int, done: dict) -> None:
+        (x, y, theta, v), stamp = done["odom"]
+        gamma = done["joint"]
+        pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
+        if pts is None:
+            self._reject("scan with non-finite angles (planning without it)")
+            pts = None
+        result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts)
+        path_msg = make_path_msg(result.path, stamp)
+        status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
+        self.answered_ns = ns
+        self.cached = (path_msg, status)
+        self.pub_path.publish(path_msg)
+        self.pub_status.publish(status)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``ros2 run artveh_planner planner``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlannerNode()
+        rclpy.spin(node)
+    except ArtvehError as exc:
+        print(f"planner: {exc}", flush=True)
+        raise SystemExit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
