@@ -16,10 +16,23 @@ import numpy as np
 
 from .errors import ModelError
 
-__all__ = ["stamp_to_ns", "set_stamp", "tick_stamp_ns", "yaw_of", "set_yaw", "all_finite"]
+__all__ = ["NS_PER_S", "stamp_to_ns", "set_stamp", "tick_stamp_ns", "yaw_of", "set_yaw", "all_finite"]
 
-_NS = 1_000_000_000
+#: Nanoseconds per second.
+NS_PER_S = 1_000_000_000
+_NS = NS_PER_S
 T = TypeVar("T")
+
+
+def _integer(name: str, value: Any) -> int:
+    # Integers (and integral floats such as 2e8) pass; a fractional nanosecond is a bug upstream.
+    if isinstance(value, bool):
+        raise ModelError(f"{name} must be an integer, got {value!r}")
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)) and math.isfinite(value) and float(value).is_integer():
+        return int(value)
+    raise ModelError(f"{name} must be an integer, got {value!r}")
 
 
 def stamp_to_ns(stamp: Any) -> int:
@@ -34,11 +47,12 @@ def set_stamp(stamp: T, ns: int) -> T:
 
     Args:
         stamp: Object with ``sec`` and ``nanosec`` attributes.
-        ns: Time [ns], an integer.
+        ns: Time [ns], an integer (an integral float is accepted).
+
+    Raises:
+        ModelError: ns is not integral.
     """
-    if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)):
-        raise ModelError(f"ns must be an integer, got {ns!r}")
-    sec, nanosec = divmod(int(ns), _NS)
+    sec, nanosec = divmod(_integer("ns", ns), _NS)
     stamp.sec = sec  # type: ignore[attr-defined]
     stamp.nanosec = nanosec  # type: ignore[attr-defined]
     return stamp
@@ -48,14 +62,15 @@ def tick_stamp_ns(tick: int, period_s: float) -> int:
     """Stamp of tick k: ``k * round(period_s * 1e9)`` ns (exact across nodes).
 
     Args:
-        tick: Tick number k >= 0.
+        tick: Tick number k >= 0 (an integral float is accepted).
         period_s: Control period Ts [s], finite and > 0 (at least 1 ns).
 
     Returns:
         t_k [ns].
     """
-    if isinstance(tick, bool) or not isinstance(tick, (int, np.integer)) or tick < 0:
-        raise ModelError(f"tick must be an integer >= 0, got {tick!r}")
+    tick = _integer("tick", tick)
+    if tick < 0:
+        raise ModelError(f"tick must be >= 0, got {tick!r}")
     p = float(period_s)
     if not math.isfinite(p) or p <= 0.0:
         raise ModelError(f"period_s must be finite and > 0, got {period_s!r}")

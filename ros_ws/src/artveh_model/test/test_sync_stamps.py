@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from artveh_model.errors import ModelError
-from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns, tick_stamp_ns, yaw_of
+from artveh_model.stamps import NS_PER_S, all_finite, set_stamp, set_yaw, stamp_to_ns, tick_stamp_ns, yaw_of
 from artveh_model.sync import StampSync
 
 
@@ -86,8 +86,10 @@ def test_stamp_round_trip():
         assert 0 <= st.nanosec < 1_000_000_000
         assert stamp_to_ns(st) == ns
     assert stamp_to_ns(set_stamp(st, np.int64(5))) == 5
-    with pytest.raises(ModelError):
-        set_stamp(st, 1.5)
+    assert stamp_to_ns(set_stamp(st, 2e8)) == 200_000_000  # integral float accepted
+    for bad in (1.5, float("nan"), True, "1"):
+        with pytest.raises(ModelError):
+            set_stamp(st, bad)
 
 
 def test_tick_stamps_are_exact():
@@ -95,7 +97,9 @@ def test_tick_stamps_are_exact():
     assert tick_stamp_ns(3, 0.2) == 600_000_000  # not 3 * 0.2 * 1e9 = 600000000.0000001
     assert tick_stamp_ns(6000, 0.2) == 1_200_000_000_000
     assert tick_stamp_ns(7, 0.01) == 70_000_000
-    for bad in [(-1, 0.2), (1.0, 0.2), (1, 0.0), (1, float("nan")), (1, 1e-12)]:
+    assert tick_stamp_ns(3.0, 0.2) == 600_000_000
+    assert NS_PER_S == 1_000_000_000
+    for bad in [(-1, 0.2), (1.5, 0.2), (True, 0.2), (1, 0.0), (1, float("nan")), (1, 1e-12)]:
         with pytest.raises(ModelError):
             tick_stamp_ns(*bad)
 
