@@ -45,8 +45,8 @@ def _param(node: Node, name: str, default, description: str, read_only: bool = T
 class PlantNode(Node):
     """Publishes the simulated vehicle's state and applies the articulation-rate command."""
 
-    def __init__(self) -> None:
-        super().__init__("plant")
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__("plant", **node_kwargs)
         path = _param(self, "scenario_file", "", "Scenario YAML (vehicle, speed, slip, obstacles).")
         self.realtime = _param(self, "realtime", False, "Advance on the wall clock instead of lockstep.")
         self.resend_timeout = _param(self, "resend_timeout", 1.0,

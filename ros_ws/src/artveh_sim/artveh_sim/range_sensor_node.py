@@ -28,8 +28,8 @@ STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 class RangeSensorNode(Node):
     """Publishes /scan for every odometry message."""
 
-    def __init__(self) -> None:
-        super().__init__("range_sensor")
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__("range_sensor", **node_kwargs)
 
         def param(name, default, description):
             return self.declare_parameter(

@@ -1,0 +1,109 @@
+"""Plant and range-sensor nodes in-process: lockstep, rejected commands, resend, scans."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import pytest
+import yaml
+
+rclpy = pytest.importorskip("rclpy")
+
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import JointState, LaserScan  # noqa: E402
+
+QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@pytest.fixture()
+def ros(tmp_path):
+    os.environ["ROS_DOMAIN_ID"] = str(231)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def _scenario(tmp_path, **over):
+    data = {"name": "nodes", "duration": 2.0, "speed": 1.0,
+            "obstacles": [{"type": "wall", "points": [[-5.0, 1.0], [5.0, 1.0]]}],
+            "sensor": {"noise_std": 0.0},
+            "controller": {"type": "open_loop", "articulation_rate": 0.0}}
+    data.update(over)
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+class Probe:
+    """A test node: records odom and scans, sends commands."""
+
+    def __init__(self, ctx):
+        self.node = rclpy.create_node("probe", context=ctx)
+        self.odom: list[Odometry] = []
+        self.scans: list[LaserScan] = []
+        self.node.create_subscription(Odometry, "/vehicle/odom", self.odom.append, QOS)
+        self.node.create_subscription(LaserScan, "/scan", self.scans.append, QOS)
+        self.cmd = self.node.create_publisher(JointState, "/vehicle/cmd_articulation", QOS)
+
+    def send(self, stamp, rate):
+        msg = JointState(name=["articulation"], velocity=[rate])
+        msg.header.stamp = stamp
+        self.cmd.publish(msg)
+
+
+def _spin_until(ex, cond, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not cond():
+        ex.spin_once(timeout_sec=0.02)
+    return cond()
+
+
+def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_path):
+    from artveh_sim.plant_node import PlantNode
+    from artveh_sim.range_sensor_node import RangeSensorNode
+
+    path = _scenario(tmp_path)
+    plant = PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=path),
+                                                         Parameter("min_subscribers", value=2),
+                                                         Parameter("resend_timeout", value=0.3)])
+    sensor = RangeSensorNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=path)])
+    probe = Probe(ros)
+    ex = SingleThreadedExecutor(context=ros)
+    for n in (plant, sensor, probe.node):
+        ex.add_node(n)
+    try:
+        assert _spin_until(ex, lambda: probe.odom and probe.scans)
+        first = probe.odom[0]
+        assert first.header.stamp.sec == 0 and first.header.stamp.nanosec == 0
+        # A NaN command and a command for another tick are ignored; tick 0 is offered again.
+        nan_stamp = first.header.stamp
+        probe.send(nan_stamp, math.nan)
+        wrong = JointState(name=["articulation"], velocity=[0.1])
+        wrong.header.stamp.sec = 5
+        probe.cmd.publish(wrong)
+        assert _spin_until(ex, lambda: len(probe.odom) >= 2, timeout=3.0)
+        assert all(o.header.stamp.sec == 0 and o.header.stamp.nanosec == 0 for o in probe.odom)
+        assert plant.rejected == 1 and plant.sim.tick == 0
+        # The right command advances exactly one control period.
+        n_before = len(probe.odom)
+        probe.send(nan_stamp, 0.0)
+        assert _spin_until(ex, lambda: any(o.header.stamp.nanosec == 200_000_000 for o in probe.odom[n_before:]))
+        advanced = [o for o in probe.odom if o.header.stamp.nanosec == 200_000_000][0]
+        assert advanced.pose.pose.position.x == pytest.approx(0.2, abs=1e-9)  # 1 m/s for 0.2 s, straight
+        # The scan answers its odometry: same stamp, the wall 1 m to the left.
+        assert _spin_until(ex, lambda: any(s.header.stamp.nanosec == 200_000_000 for s in probe.scans))
+        scan = [s for s in probe.scans if s.header.stamp.nanosec == 200_000_000][0]
+        left = round((math.pi / 2 - scan.angle_min) / scan.angle_increment)
+        assert scan.ranges[left] == pytest.approx(1.0, abs=1e-5)
+        assert math.isinf(scan.ranges[round((-math.pi / 2 - scan.angle_min) / scan.angle_increment)])
+    finally:
+        ex.shutdown()
+        for n in (plant, sensor, probe.node):
+            n.destroy_node()

@@ -1,0 +1,54 @@
+"""The command lines on bad input: one clear line, exit code 2, nothing started, no traceback."""
+
+from __future__ import annotations
+
+import pytest
+
+from graph_runs import SCENARIOS, run_cli, write_scenario
+
+pytestmark = pytest.mark.graph
+
+
+def _bad(tmp_path, name: str, **changes) -> str:
+    return str(write_scenario(tmp_path / f"{name}.yaml", "paper_a_scurve_slip10", **changes))
+
+
+CASES = {
+    "missing_file": lambda tmp: str(tmp / "nope.yaml"),
+    "unknown_name": lambda tmp: "no_such_scenario",
+    "unknown_key": lambda tmp: _bad(tmp, "unknown_key", colour="red"),
+    "negative_length": lambda tmp: _bad(tmp, "neg", vehicle={"front_length": -0.6, "rear_length": 0.8,
+                                                             "width": 0.58, "max_articulation": 0.785}),
+    "bad_schedule": lambda tmp: _bad(tmp, "sched", speed=[{"t": 0.0, "v": 1.0}, {"t": 0.0, "v": 2.0}]),
+    "yaml_syntax": lambda tmp: (tmp / "syntax.yaml").write_text("name: [unclosed\n") and str(tmp / "syntax.yaml"),
+}
+EXPECT = {
+    "missing_file": "nope.yaml", "unknown_name": "no_such_scenario", "unknown_key": "colour",
+    "negative_length": "front_length", "bad_schedule": "speed", "yaml_syntax": "syntax.yaml",
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_invalid_input_exits_2_with_one_line(tmp_path, case):
+    scenario = CASES[case](tmp_path)
+    p = run_cli("run_scenario.py", scenario, "--out", str(tmp_path / "out"), timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("[bootstrap]")]
+    assert len(lines) == 1, p.stderr
+    assert lines[0].startswith("error:") and EXPECT[case] in lines[0]
+    assert "Traceback" not in p.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_non_empty_output_dir_is_refused(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "keep.txt").write_text("user data")
+    p = run_cli("run_scenario.py", str(SCENARIOS / "paper_a_scurve_slip10.yaml"), "--out", str(out), timeout=120)
+    assert p.returncode == 2 and "not empty" in p.stderr
+    assert (out / "keep.txt").read_text() == "user data"
+
+
+def test_negative_seed_is_refused(tmp_path):
+    p = run_cli("run_scenario.py", "paper_a_scurve_slip10", "--seed", "-1", "--out", str(tmp_path / "o"), timeout=120)
+    assert p.returncode == 2 and "--seed" in p.stderr
