@@ -17,12 +17,11 @@ scenario) and :func:`read_raw_bag` (schemas, channels, raw messages, attachments
 """
 from __future__ import annotations
 
-import io
 import math
 import os
 import re
 from collections import defaultdict
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -272,7 +271,7 @@ def _scan_file(
             size = os.path.getsize(fpath)
             problems.append(
                 f"{fpath.name}: truncated or damaged after byte {f.tell()} of {size} "
-                f"({type(exc).__name__}); read the complete part"
+                f"({type(exc).__name__}: {str(exc)[:80]}); read the complete part"
             )
             return False
         problems.append(f"{fpath.name}: no footer (writer did not close the file)")
