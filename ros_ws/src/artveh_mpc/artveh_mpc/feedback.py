@@ -31,7 +31,7 @@ that state from the converter's numbers needs two decisions, both documented her
    Without it, a vehicle that tracks the path perfectly under slip shows ``e_h = -beta``
    and ``e_c != 0`` in steady state, and the MPC, seeing a non-zero state, settles with a
    displacement offset proportional to beta (the thesis' "single controller fails" effect
-   has this as one cause; measured numbers in the package README / report).
+   has this as one cause; see test_closed_loop.py for the measured effect).
 
 Both use the *measured* slip (``/vehicle/slip``; the thesis assumes slip measured or
 estimated), exactly the signal that already drives the mode selector. ``slip_compensation
