@@ -67,14 +67,15 @@ def _draw_geometry(ax, geom, **kw) -> None:  # noqa: ANN001
     if isinstance(geom, Polygon):
         ax.add_patch(MplPolygon(np.asarray(geom.exterior.coords), closed=True, **kw))
     elif isinstance(geom, MultiPolygon):
-        for g in geom.geoms:
-            _draw_geometry(ax, g, **kw)
+        for i, g in enumerate(geom.geoms):
+            _draw_geometry(ax, g, **(kw if i == 0 else {**kw, "label": None}))
     elif isinstance(geom, LineString):
         c = np.asarray(geom.coords)
-        ax.plot(c[:, 0], c[:, 1], color=kw.get("facecolor", _OBST), lw=3, solid_capstyle="round")
+        ax.plot(c[:, 0], c[:, 1], color=kw.get("facecolor", _OBST), lw=3, solid_capstyle="round",
+                label=kw.get("label"))
     elif hasattr(geom, "geoms"):
-        for g in geom.geoms:
-            _draw_geometry(ax, g, **kw)
+        for i, g in enumerate(geom.geoms):
+            _draw_geometry(ax, g, **(kw if i == 0 else {**kw, "label": None}))
 
 
 def _draw_obstacles(ax, run: RunData) -> None:  # noqa: ANN001

@@ -17,8 +17,9 @@ Definitions (choices written down here and in the docs):
     * Tracking errors are recomputed from odometry against the scenario's reference
       geometry, independent of the converter: circle analytic (nearest point on the circle);
       waypoints by the nearest point of the polyline, searched in a window that moves with
-      the progress along the path (a global search at the start and when the window's best
-      point is more than 3 m off). ``e_d`` > 0 when P1 is left of the path's travel
+      the progress along the path (at the first sample: the earliest point along the path
+      within 1 m of the nearest distance; a global search when the window's best point is
+      more than 3 m off). ``e_d`` > 0 when P1 is left of the path's travel
       direction; ``e_h`` = wrap(theta1 - tangent heading). The converter's own values
       (/converter/error_state) are reported alongside as ``converter_*``.
     * Control effort: RMS of the measured articulation rate (joint states) and of the
@@ -215,6 +216,7 @@ def reference_errors_circle(
 def reference_errors_polyline(
     xy: NDArray[np.float64], theta: NDArray[np.float64], ref: NDArray[np.float64], closed: bool = False,
     window_back: float = 2.0, window_ahead: float = 5.0, relocate: float = 3.0,
+    start_tolerance: float = 1.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Lateral and heading errors against a polyline, by a progress-windowed nearest point.
 
@@ -226,6 +228,9 @@ def reference_errors_polyline(
         window_back: Arc length searched behind the last progress [m].
         window_ahead: Arc length searched ahead, plus twice the distance travelled [m].
         relocate: A window best farther than this triggers a global search [m].
+        start_tolerance: At the first sample, the earliest path point (by arc length) whose
+            distance is within this of the nearest one is taken [m], so that a path passing
+            near its own start does not capture the vehicle.
 
     Returns:
         (e_d [m], e_h [rad]) as in :func:`reference_errors_circle`.
@@ -249,12 +254,16 @@ def reference_errors_polyline(
     if n == 0 or len(A) == 0:
         return e_d, e_h
 
-    def nearest(p: NDArray[np.float64], idx: NDArray[np.intp]) -> tuple[int, float, float]:
+    def nearest(p: NDArray[np.float64], idx: NDArray[np.intp], earliest_within: float | None = None
+                ) -> tuple[int, float, float]:
         a, v, L = A[idx], seg[idx], seg_len[idx]
         u = np.clip(np.einsum("ij,ij->i", p - a, v) / (L * L), 0.0, 1.0)
         q = a + u[:, None] * v
         dist = np.hypot(p[0] - q[:, 0], p[1] - q[:, 1])
         j = int(np.argmin(dist))
+        if earliest_within is not None:
+            # the first point along the path among those nearly as near as the nearest
+            j = int(np.flatnonzero(dist <= dist[j] + earliest_within)[0])
         return int(idx[j]), float(dist[j]), float(u[j])
 
     all_idx = np.arange(len(A))
@@ -263,7 +272,7 @@ def reference_errors_polyline(
     for i in range(n):
         p = P[i]
         if s_prev is None:
-            k, dist, u = nearest(p, all_idx)
+            k, dist, u = nearest(p, all_idx, earliest_within=start_tolerance)
         else:
             moved = float(np.hypot(*(p - p_prev)))
             lo, hi = s_prev - window_back, s_prev + window_ahead + 2.0 * moved
