@@ -1,0 +1,291 @@
+"""MPC node: the command source of every run (switching / single MPC, or open loop).
+
+Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
+:class:`~artveh_mpc.controller.OpenLoopController`) following the lockstep protocol of
+``docs/architecture.md`` (step 5):
+
+* MPC modes: on ``/converter/error_state`` (k) + ``/vehicle/odom`` (k) + ``/vehicle/slip``
+  (k) + ``/vehicle/joint_states`` (k), matched by exact stamp
+  (:class:`artveh_model.sync.StampSync`), it publishes ``/mpc/mode`` (std_msgs/Int32),
+  ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with key-values ``status``,
+  ``status_val``, ``iterations``, ``solve_time_ms``, ``slack``, ``fallback_level``, ``mode``,
+  ``stop_requested``, ``switched``, ``rejected_inputs``, ``kind``),
+  ``/mpc/predicted_path`` (nav_msgs/Path, frame ``map``: the front body over the horizon,
+  integrated with ``rk4_step`` from the odometry pose under the planned inputs, speed and
+  slip held), then ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
+  commanded gamma_dot) — all stamped ``t_k``, the command last.
+* ``open_loop``: on ``/vehicle/odom`` (k) alone it commands the scenario's
+  ``controller.articulation_rate`` schedule at ``t_k`` (mode 0), so the command path is the
+  same topic and node in every run.
+* An odometry message for the stamp already answered re-publishes the cached command
+  (a re-sent tick; the other outputs are not repeated).
+* A message with NaN or inf is rejected at the subscriber (logged, counted as
+  ``rejected_inputs``) and its values are never used; its stamp still takes part in the
+  matching, so the tick is answered — with the fallback chain's safe command
+  (``artveh_mpc.fallback``) instead of a solve — and the lockstep never stalls on it.
+
+Parameters (read once, read-only): ``scenario_file`` (vehicle, control_period, controller
+settings) and ``mode_override`` ('' | 'switching' | 'single' | 'single:N' | 'open_loop').
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from nav_msgs.msg import Odometry, Path
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Int32
+
+from artveh_model.errors import ArtvehError
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
+from artveh_model.sync import StampSync
+
+from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
+from .fallback import FallbackLevel
+from .messages import JOINT_NAME, joint_gamma, odom_pose, parse_mode_override, vector3
+
+STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+_REJECTED = None  # sync placeholder: the message of that stamp was rejected
+_NAN3 = (math.nan, math.nan, math.nan)
+
+
+def _param(node: Node, name: str, default, description: str):
+    return node.declare_parameter(
+        name, default, ParameterDescriptor(description=description, read_only=True)).value
+
+
+def _kv(key: str, value) -> KeyValue:
+    return KeyValue(key=key, value=str(value))
+
+
+class MpcNode(Node):
+    """Publishes the articulation-rate command for each tick."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("mpc", **kwargs)
+        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle, control_period, controller).")
+        override = _param(self, "mode_override", "",
+                          "Override of controller.type: '', 'switching', 'single', 'single:N' or 'open_loop'.")
+        if not path:
+            raise ArtvehError("parameter scenario_file is required")
+        try:
+            kind, index = parse_mode_override(str(override))
+        except ValueError as exc:
+            raise ArtvehError(str(exc)) from None
+        scenario = load_scenario(path)
+        cfg = scenario.controller
+        self.params = scenario.vehicle_params()
+        self.ts = float(scenario.control_period)
+        self.horizon = int(cfg.horizon)
+        self.kind = kind or cfg.type
+        self.ctrl: PathController | None = None
+        self.open_loop: OpenLoopController | None = None
+        if self.kind == "open_loop":
+            sched = scenario.articulation_rate_schedule()
+            if sched is None:
+                raise ArtvehError(f"{path}: controller.articulation_rate: required for open_loop")
+            self.open_loop = OpenLoopController(sched, self.params.max_articulation_rate)
+            self.sync = StampSync({"odom"})
+        else:
+            over: dict = {"kind": self.kind}
+            if self.kind == "single":
+                idx = index if index is not None else cfg.index
+                if idx is None:
+                    raise ArtvehError("mode_override 'single' needs an index ('single:N') for this scenario")
+                over["index"] = idx
+            self.ctrl = controller_from_config(cfg, self.params, self.ts, **over)
+            self.sync = StampSync({"error", "odom", "slip", "joint"})
+        self.pub_mode = self.create_publisher(Int32, "/mpc/mode", STATE_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/mpc/diagnostics", STATE_QOS)
+        self.pub_path = self.create_publisher(Path, "/mpc/predicted_path", STATE_QOS)
+        self.pub_cmd = self.create_publisher(JointState, "/vehicle/cmd_articulation", STATE_QOS)
+        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
+        self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
+        if self.ctrl is not None:
+            self.create_subscription(Vector3Stamped, "/converter/error_state", self._on_error, STATE_QOS)
+            self.create_subscription(Vector3Stamped, "/vehicle/slip", self._on_slip, STATE_QOS)
+        self.rejected = 0
+        self.answered_ns: int | None = None
+        self.cached_cmd: JointState | None = None
+        self.last_joint: tuple[int, float] | None = None
+        desc = self.kind if self.kind != "single" else f"single {self.ctrl.bank.indices[0]}"  # type: ignore[union-attr]
+        table = "" if self.ctrl is None else f", table {cfg.table}, {len(self.ctrl.bank.indices)} OSQP problem(s)"
+        self.get_logger().info(f"mpc ready: {desc}{table}, Ts {self.ts} s")
+
+    # ------------------------------------------------------------------ callbacks
+    def _reject(self, what: str) -> None:
+        self.rejected += 1
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        if ns == self.answered_ns and self.cached_cmd is not None:
+            self.pub_cmd.publish(self.cached_cmd)  # a re-sent tick: answer again
+            return
+        pose = odom_pose(msg)
+        if pose is None:
+            self._reject("odometry with NaN/inf")
+        self._add("odom", ns, pose)
+
+    def _on_joint(self, msg: JointState) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        g = joint_gamma(msg)
+        if g is None:
+            self._reject("joint state without a finite 'articulation' position")
+        else:
+            self.last_joint = (ns, g)
+        if self.ctrl is not None:
+            self._add("joint", ns, g)
+
+    def _on_error(self, msg: Vector3Stamped) -> None:
+        e = vector3(msg)
+        if e is None:
+            self._reject("error state with NaN/inf")
+        self._add("error", stamp_to_ns(msg.header.stamp), e)
+
+    def _on_slip(self, msg: Vector3Stamped) -> None:
+        s = vector3(msg)
+        if s is None:
+            self._reject("slip with NaN/inf")
+        self._add("slip", stamp_to_ns(msg.header.stamp), s)
+
+    def _add(self, name: str, ns: int, value) -> None:
+        done = self.sync.add(name, ns, value)
+        if done is None:
+            return
+        if self.ctrl is not None:
+            self._answer_mpc(ns, done)
+        else:
+            self._answer_open_loop(ns, done)
+
+    # ------------------------------------------------------------------ answers
+    def _answer_mpc(self, ns: int, done: dict) -> None:
+        assert self.ctrl is not None
+        t = ns * 1e-9
+        e_d, e_h, e_c = done["error"] if done["error"] is not _REJECTED else _NAN3
+        beta, alpha, _ = done["slip"] if done["slip"] is not _REJECTED else _NAN3
+        odom = done["odom"]
+        v = odom[3] if odom is not _REJECTED else math.nan
+        gamma = done["joint"] if done["joint"] is not _REJECTED else math.nan
+        out = self.ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma)
+        stamp = set_stamp(Time(), ns)
+        if out.switched:
+            self.get_logger().info(f"t={t:.1f} s: mode -> {out.mode}")
+        if out.level != FallbackLevel.NONE:
+            self.get_logger().warn(
+                f"t={t:.1f} s: fallback level {int(out.level)} ({out.result.status})", throttle_duration_sec=1.0)
+        self.pub_mode.publish(Int32(data=int(out.mode)))
+        self.pub_diag.publish(self._diagnostics(stamp, out))
+        if odom is not _REJECTED and math.isfinite(gamma):
+            plan = np.array(out.u_plan, dtype=np.float64)
+            plan[0] = out.u
+            b = beta if math.isfinite(beta) else 0.0
+            a = alpha if math.isfinite(alpha) else 0.0
+            pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), v, plan, self.params, self.ts,
+                               self.ctrl.settings.horizon, b, a)
+            self.pub_path.publish(self._path(stamp, pts))
+        self._command(ns, stamp, out.u)
+
+    def _answer_open_loop(self, ns: int, done: dict) -> None:
+        assert self.open_loop is not None
+        t = ns * 1e-9
+        u = self.open_loop.step(t)
+        stamp = set_stamp(Time(), ns)
+        self.pub_mode.publish(Int32(data=0))
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp
+        st = DiagnosticStatus(name="mpc", hardware_id="artveh_mpc", level=DiagnosticStatus.OK,
+                              message="open_loop")
+        st.values = [_kv("status", "open_loop"), _kv("iterations", 0), _kv("solve_time_ms", 0.0),
+                     _kv("slack", 0.0), _kv("fallback_level", 0), _kv("mode", 0),
+                     _kv("stop_requested", False), _kv("rejected_inputs", self.rejected), _kv("kind", "open_loop")]
+        arr.status = [st]
+        self.pub_diag.publish(arr)
+        odom = done["odom"]
+        if odom is not _REJECTED and self.last_joint is not None and self.last_joint[0] == ns:
+            h = self.horizon
+            plan = np.array([self.open_loop.step(t + n * self.ts) for n in range(h)])
+            pts = predict_path(np.array([odom[0], odom[1], odom[2], self.last_joint[1]]), odom[3], plan,
+                               self.params, self.ts, h)
+            self.pub_path.publish(self._path(stamp, pts))
+        self._command(ns, stamp, u)
+
+    def _command(self, ns: int, stamp: Time, u: float) -> None:
+        if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway
+            u = 0.0
+        cmd = JointState()
+        cmd.header.stamp = stamp
+        cmd.name = [JOINT_NAME]
+        cmd.velocity = [float(u)]
+        self.answered_ns = ns
+        self.cached_cmd = cmd
+        self.pub_cmd.publish(cmd)
+
+    def _diagnostics(self, stamp: Time, out: ControlOutput) -> DiagnosticArray:
+        r = out.result
+        level = {FallbackLevel.NONE: DiagnosticStatus.OK, FallbackLevel.STOP: DiagnosticStatus.ERROR}.get(
+            out.level, DiagnosticStatus.WARN)
+        st = DiagnosticStatus(name="mpc", hardware_id="artveh_mpc", level=level,
+                              message=r.status if out.level == FallbackLevel.NONE
+                              else f"fallback {int(out.level)}: {r.status}")
+        st.values = [
+            _kv("status", r.status),
+            _kv("status_val", r.status_val),
+            _kv("iterations", r.iterations),
+            _kv("solve_time_ms", f"{r.solve_time * 1e3:.4f}"),
+            _kv("slack", f"{r.slack:.6g}"),
+            _kv("fallback_level", int(out.level)),
+            _kv("mode", out.mode),
+            _kv("stop_requested", out.stop_requested),
+            _kv("switched", out.switched),
+            _kv("rejected_inputs", self.rejected),
+            _kv("kind", self.kind),
+        ]
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp
+        arr.status = [st]
+        return arr
+
+    @staticmethod
+    def _path(stamp: Time, pts: np.ndarray) -> Path:
+        msg = Path()
+        msg.header.stamp = stamp
+        msg.header.frame_id = "map"
+        for x, y, th in pts:
+            ps = PoseStamped()
+            ps.header = msg.header
+            ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+            set_yaw(ps.pose.orientation, float(th))
+            msg.poses.append(ps)
+        return msg
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``ros2 run artveh_mpc mpc``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = MpcNode()
+        rclpy.spin(node)
+    except ArtvehError as exc:
+        print(f"mpc: {exc}", flush=True)
+        raise SystemExit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
