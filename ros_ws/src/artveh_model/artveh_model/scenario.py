@@ -528,6 +528,11 @@ class ControllerConfig(_Model):
         description="bound on |gamma_dot| in the MPC [rad/s]; null: vehicle.max_articulation_rate "
         "if set, else unbounded",
     )
+    slip_compensation: bool = Field(
+        True,
+        description="form the MPC state with the measured slip (course heading error e_h + beta, "
+        "slip steady-turn curvature; artveh_mpc.feedback); false: the converter's errors as they are",
+    )
 
     @field_validator("articulation_rate")
     @classmethod
