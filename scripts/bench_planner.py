@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Benchmark of the Bug planner's update: time per call, p50 / p99 / max, with a 360-beam scan.
+
+Records the inputs of a ROS-free closed loop (planner + pure-pursuit tracker + no-slip
+vehicle + :class:`artveh_sim.ray_cast.RangeSensor` with 360 beams) on a navigation scenario,
+then replays those inputs into a fresh planner several times and times every
+:meth:`BugPlanner.update` call (scan ingestion, clustering, planning, smoothing, checks).
+The replay isolates the planner from the simulation's cost; the best of the repetitions
+is reported per call to suppress scheduling noise from other processes. Target: p99 <= 2 ms.
+
+    scripts/bench_planner.py [SCENARIO.yaml ...] [--repeat N] [--duration S]
+
+Without a scenario it uses the shipped ``u_trap.yaml`` and ``paper_d_fig9_a.yaml``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+for pkg in ("artveh_model", "artveh_sim", "artveh_planner"):
+    sys.path.insert(0, str(ROOT / "ros_ws" / "src" / pkg))
+
+import numpy as np  # noqa: E402
+
+from artveh_model.scenario import load_scenario  # noqa: E402
+from artveh_planner.bug_planner import BugPlanner, config_from_scenario  # noqa: E402
+from artveh_planner.closed_loop import run_closed_loop  # noqa: E402
+from artveh_sim.ray_cast import RangeSensor  # noqa: E402
+
+DEFAULT = ["u_trap.yaml", "paper_d_fig9_a.yaml"]
+
+
+def record(path: str, duration: float | None) -> tuple[list, object, object, str]:
+    """Closed-loop inputs (t, state, speed, points) of one scenario."""
+    sc = load_scenario(path)
+    params, cfg = config_from_scenario(sc)
+    s = sc.sensor
+    sensor = RangeSensor(sc.obstacle_geometries(), max_range=s.range, fov=s.fov, beams=360,
+                         noise_std=s.noise_std, min_range=s.min_range)
+    inputs: list = []
+
+    class Recorder:
+        def __init__(self, inner):
+            self.inner = inner
+            self.angle_min, self.angle_increment = inner.angle_min, inner.angle_increment
+
+        def scan(self, x, y, theta, rng):
+            r = self.inner.scan(x, y, theta, rng)
+            inputs.append((float(x), float(y), float(theta), r.copy()))
+            return r
+
+    v = float(sc.speed_schedule().at(0.0))
+    res = run_closed_loop(params, cfg, sc.obstacle_geometries(), Recorder(sensor), tuple(sc.initial_state()),
+                          speed=v, ts=sc.control_period, duration=duration or sc.duration, seed=sc.seed)
+    ticks = []
+    for k, ((x, y, th, r), st) in enumerate(zip(inputs, res.states)):
+        idx = np.flatnonzero(np.isfinite(r))
+        ang = th + sensor.angle_min + sensor.angle_increment * idx
+        pts = np.column_stack([x + r[idx] * np.cos(ang), y + r[idx] * np.sin(ang)])
+        ticks.append((k * sc.control_period, st.copy(), v, pts))
+    return ticks, params, cfg, res.outcome
+
+
+def replay(ticks, params, cfg, repeat: int) -> np.ndarray:
+    best = np.full(len(ticks), np.inf)
+    for _ in range(repeat):
+        planner = BugPlanner(params, cfg)
+        for i, (t, st, v, pts) in enumerate(ticks):
+            t0 = time.perf_counter()
+            planner.update(t, st, v, pts)
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenarios", nargs="*", help="navigation scenario files")
+    ap.add_argument("--repeat", type=int, default=5, help="replays per scenario (best kept per call)")
+    ap.add_argument("--duration", type=float, default=None, help="simulated seconds to record (default: scenario)")
+    args = ap.parse_args(argv)
+    paths = args.scenarios or [str(ROOT / "ros_ws/src/artveh_sim/scenarios" / n) for n in DEFAULT]
+    allt = []
+    for path in paths:
+        ticks, params, cfg, outcome = record(path, args.duration)
+        times = replay(ticks, params, cfg, args.repeat) * 1e3
+        allt.append(times)
+        print(f"{Path(path).name}: {len(ticks)} updates ({outcome}); time per update [ms]: "
+              f"p50 {np.percentile(times, 50):.3f}  p99 {np.percentile(times, 99):.3f}  max {times.max():.3f}")
+    t = np.concatenate(allt)
+    print(f"all: {len(t)} updates; time per update [ms]: p50 {np.percentile(t, 50):.3f}  "
+          f"p99 {np.percentile(t, 99):.3f}  max {t.max():.3f}  (target p99 <= 2 ms)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
