@@ -27,8 +27,13 @@ its first message arrives, with the QoS its publishers offer at that moment.
 Log time (the MCAP log_time of each message; publish_time is the same):
     * a message whose type starts with a Header (or Clock): its header stamp, read from the
       CDR bytes -- in lockstep runs exactly the tick time t_k, so bags are deterministic;
-    * a headerless message (/mpc/mode Int32, /world/markers MarkerArray): the latest /clock
-      value received (0 before the first /clock).
+    * a headerless message (/mpc/mode Int32, /world/markers MarkerArray): the /clock value
+      that was current when it was *published*: the last /clock message whose DDS source
+      timestamp is not later than this message's source timestamp (all processes share the
+      machine's clock). This does not depend on the order in which the recorder happens to
+      take its queued messages: in lockstep, mode(k) is sent after clock(k) and before
+      clock(k+1), so it is logged at exactly t_k. 0 before the first /clock; the latest
+      /clock value received when the middleware gives no source timestamp.
 The log time is therefore simulation time, monotonic per topic (re-sent ticks repeat a
 stamp), and interleaved across topics within one tick; MCAP's message indexes order it for
 players. The latched reference /planner/path has stamp 0 and is logged at 0.
@@ -40,6 +45,7 @@ recorder (SIGKILL) leaves a bag that is complete up to its last flush (<= ~0.75 
 """
 from __future__ import annotations
 
+import bisect
 import importlib
 import signal
 import sys
@@ -180,6 +186,9 @@ class Recorder(Node):
         self.topic_types = topics
         self._classes = classes
         self._clock_ns = 0
+        # (source timestamp [wall ns], sim time [ns]) of the /clock messages, in arrival order
+        self._clock_src: list[int] = []
+        self._clock_sim: list[int] = []
         self._last_msg_wall = time.monotonic()
         self._closed = False
         self._lock = threading.Lock()
@@ -203,10 +212,11 @@ class Recorder(Node):
                          reliability=ReliabilityPolicy.RELIABLE, durability=durability)
         msgtype = self.topic_types[topic]
         stamped = msgtype in STAMPED_TYPES
-        self._subs[topic] = self.create_subscription(
-            self._classes[topic], topic,
-            lambda data, t=topic, s=stamped: self._on_message(t, s, data), qos, raw=True,
-        )
+
+        def callback(data: bytes, info: Any) -> None:
+            self._on_message(topic, stamped, data, info)
+
+        self._subs[topic] = self.create_subscription(self._classes[topic], topic, callback, qos, raw=True)
 
     def _on_discovery_timer(self) -> None:
         if not self._pending:
@@ -227,12 +237,29 @@ class Recorder(Node):
 
     # ------------------------------------------------------------------ messages
 
-    def _on_message(self, topic: str, stamped: bool, data: bytes) -> None:
+    def _sim_time_at(self, source_ns: int) -> int:
+        """The /clock value current when a message was published at ``source_ns`` (wall)."""
+        if source_ns <= 0 or not self._clock_src:
+            return self._clock_ns
+        i = bisect.bisect_right(self._clock_src, source_ns)
+        return self._clock_sim[i - 1] if i > 0 else 0
+
+    def _on_message(self, topic: str, stamped: bool, data: bytes, info: Any = None) -> None:
         self._last_msg_wall = time.monotonic()
         stamp = cdr_leading_stamp_ns(data) if stamped else None
+        source_ns = int(info.get("source_timestamp", 0)) if isinstance(info, dict) else 0
         if topic == "/clock" and stamp is not None:
             self._clock_ns = max(self._clock_ns, stamp)
-        log_time = stamp if stamp is not None and stamp >= 0 else self._clock_ns
+            if source_ns > 0:
+                i = bisect.bisect_right(self._clock_src, source_ns)  # == len() unless out of order
+                self._clock_src.insert(i, source_ns)
+                self._clock_sim.insert(i, stamp)
+                if len(self._clock_src) > 20000:  # headerless messages are never that late
+                    del self._clock_src[:10000], self._clock_sim[:10000]
+        if stamp is not None and stamp >= 0:
+            log_time = stamp
+        else:
+            log_time = self._sim_time_at(source_ns)
         with self._lock:
             if self._closed:
                 return

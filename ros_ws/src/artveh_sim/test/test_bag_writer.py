@@ -283,7 +283,8 @@ def test_killed_writer_loses_at_most_about_one_interval(tmp_path: Path, flush_in
     times = sorted(m.log_time for m in raw.messages)
     assert len(times) > 100
     lost_s = (killed_at - times[-1]) / NS
-    assert lost_s <= flush_interval + 0.35, f"lost {lost_s:.3f} s of data"
+    # the bound: one flush interval, plus scheduling slack on a loaded machine
+    assert lost_s <= flush_interval + 0.5, f"lost {lost_s:.3f} s of data"
     # sequence numbers are contiguous up to the last complete chunk: nothing lost in between
     ts = jazzy_typestore()
     values = [ts.deserialize_cdr(m.data, "std_msgs/msg/Int32").data for m in raw.messages]

@@ -17,19 +17,24 @@ scenario) and :func:`read_raw_bag` (schemas, channels, raw messages, attachments
 """
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
+import struct
 from collections import defaultdict
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 from mcap.records import Attachment, Channel, Chunk, Footer, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.stream_reader import get_chunk_data_stream
 from numpy.typing import NDArray
 
 from artveh_model.errors import ArtvehError
@@ -51,6 +56,8 @@ __all__ = [
 ]
 
 _MAGIC = b"\x89MCAP0\r\n"
+_U64 = struct.Struct("<Q")
+_MSG_HEAD = struct.Struct("<HIQQ")
 _NS = 1_000_000_000
 
 STAMPED_TYPES = frozenset(
@@ -257,25 +264,90 @@ def _scan_file(
             elif isinstance(rec, Metadata):
                 metadata[rec.name] = dict(rec.metadata)
 
-        reader = StreamReader(f, skip_magic=True, emit_chunks=True, record_size_limit=1 << 31)
+        def on_message(channel_id: int, log_time: int, publish_time: int, data: bytes) -> None:
+            ch = chmap.get(channel_id)
+            if ch is None:
+                problems.append(f"{fpath.name}: message on unknown channel {channel_id}")
+                return
+            messages.append(RawMessage(ch[0], ch[1], log_time, publish_time, data))
+
+        # Top-level records one by one: chunks, schemas, channels, attachments and metadata
+        # are parsed; indexes and the summary's repetitions are skipped unread.
+        size = os.path.getsize(fpath)
+        pos = 8
+        parsers = {Opcode.SCHEMA: Schema.read, Opcode.CHANNEL: Channel.read,
+                   Opcode.ATTACHMENT: Attachment.read, Opcode.METADATA: Metadata.read}
         try:
-            for rec in reader.records:
-                if isinstance(rec, Chunk):
-                    for sub in breakup_chunk(rec, validate_crc=True):
-                        on_record(sub)
-                elif isinstance(rec, Footer):
+            while True:
+                head = f.read(9)
+                if len(head) == 0:
+                    break
+                if len(head) < 9:
+                    raise ValueError("torn record header")
+                op = head[0]
+                (length,) = _U64.unpack_from(head, 1)
+                if pos + 9 + length > size:
+                    raise ValueError("record runs past the end of the file")
+                if op == Opcode.FOOTER:
                     return True
+                if op == Opcode.CHUNK:
+                    body = f.read(length)
+                    _chunk_records(Chunk.read(ReadDataStream(io.BytesIO(body))), on_record, on_message)
+                elif op == Opcode.MESSAGE:
+                    body = f.read(length)
+                    cid, _seq, log_time, publish_time = _MSG_HEAD.unpack_from(body, 0)
+                    on_message(cid, log_time, publish_time, body[22:])
+                elif op in parsers:
+                    on_record(parsers[op](ReadDataStream(io.BytesIO(f.read(length)))))
+                elif op == Opcode.DATA_END:
+                    f.seek(length, io.SEEK_CUR)
+                    # the summary repeats schemas/channels and holds indexes only: skip to the footer
+                    if size - 37 > f.tell():
+                        f.seek(size - 37)
+                        pos = size - 37
+                        continue
                 else:
-                    on_record(rec)
+                    f.seek(length, io.SEEK_CUR)
+                pos += 9 + length
         except Exception as exc:  # noqa: BLE001 - a torn tail shows up as any decoding error
-            size = os.path.getsize(fpath)
             problems.append(
-                f"{fpath.name}: truncated or damaged after byte {f.tell()} of {size} "
+                f"{fpath.name}: truncated or damaged after byte {pos} of {size} "
                 f"({type(exc).__name__}: {str(exc)[:80]}); read the complete part"
             )
             return False
         problems.append(f"{fpath.name}: no footer (writer did not close the file)")
         return False
+
+
+def _chunk_records(chunk: Chunk, on_record: Any, on_message: Any) -> None:
+    """Split a chunk into records; messages through a fast path (struct, no objects).
+
+    Raises on a damaged chunk (bad size, CRC mismatch, undecompressable data).
+    """
+    stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+    data = stream.read(size) if size else b""
+    if len(data) != size:
+        raise ValueError("chunk shorter than its uncompressed size")
+    off = 0
+    while off < size:
+        if off + 9 > size:
+            raise ValueError("torn record header in chunk")
+        op = data[off]
+        (length,) = _U64.unpack_from(data, off + 1)
+        start = off + 9
+        end = start + length
+        if end > size:
+            raise ValueError("record exceeds its chunk")
+        if op == Opcode.MESSAGE:
+            if length < 22:
+                raise ValueError("short message record")
+            cid, _seq, log_time, publish_time = _MSG_HEAD.unpack_from(data, start)
+            on_message(cid, log_time, publish_time, data[start + 22:end])
+        elif op == Opcode.SCHEMA:
+            on_record(Schema.read(ReadDataStream(io.BytesIO(data[start:end]))))
+        elif op == Opcode.CHANNEL:
+            on_record(Channel.read(ReadDataStream(io.BytesIO(data[start:end]))))
+        off = end
 
 
 def read_raw_bag(path: str | os.PathLike[str]) -> RawBag:
@@ -594,9 +666,9 @@ class RunData:
         plant: /plant/diagnostics.
         planner_status: /planner/status.
         scans: /scan returns in the map frame.
-        footprints: /vehicle/footprint outlines.
         planner_paths: /planner/path polylines.
-        predicted_paths: /mpc/predicted_path polylines.
+        footprints: /vehicle/footprint outlines (a property, decoded on first use).
+        predicted_paths: /mpc/predicted_path polylines (a property, decoded on first use).
         counts: Messages per topic as stored (before removing duplicates).
         duplicates: Messages dropped per topic because their stamp repeated.
         complete: The bag was closed by its writer.
@@ -623,14 +695,42 @@ class RunData:
     plant: DiagnosticSeries
     planner_status: DiagnosticSeries
     scans: ScanSeries
-    footprints: PolylineSeries
     planner_paths: PolylineSeries
-    predicted_paths: PolylineSeries
     counts: dict[str, int]
     duplicates: dict[str, int]
     complete: bool
     problems: list[str]
     metadata: dict[str, dict[str, str]]
+    _lazy: dict[str, list[RawMessage]] = field(default_factory=dict, repr=False)
+    _decoder: Any = field(default=None, repr=False)
+
+    def _polylines(self, topic: str, points: Any) -> PolylineSeries:
+        samples = []
+        for m in self._lazy.get(topic, []):
+            try:
+                msg = self._decoder.decode(m.msgtype, m.data)
+            except Exception:  # noqa: BLE001 - an undecodable outline is skipped
+                continue
+            samples.append((_stamp(msg, m.msgtype, m.log_time), msg))
+        samples, _ = _dedupe(samples)
+        return _polyline_series([(st, points(msg)) for st, msg in samples])
+
+    @cached_property
+    def footprints(self) -> PolylineSeries:
+        """/vehicle/footprint outlines (decoded on first use)."""
+        return self._polylines(
+            "/vehicle/footprint",
+            lambda m: np.array([[p.x, p.y] for p in m.polygon.points], dtype=np.float64).reshape(-1, 2),
+        )
+
+    @cached_property
+    def predicted_paths(self) -> PolylineSeries:
+        """/mpc/predicted_path polylines (decoded on first use)."""
+        return self._polylines(
+            "/mpc/predicted_path",
+            lambda m: np.array([[p.pose.position.x, p.pose.position.y] for p in m.poses],
+                               dtype=np.float64).reshape(-1, 2),
+        )
 
     def states(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """Vehicle states at the odometry stamps.
@@ -709,12 +809,15 @@ def load_run(path: str | os.PathLike[str]) -> RunData:
     by_topic: dict[str, list[tuple[int, Any]]] = defaultdict(list)
     failed: dict[str, int] = defaultdict(int)
     wanted = {
-        "/clock", "/vehicle/odom", "/vehicle/joint_states", "/vehicle/slip", "/vehicle/footprint",
+        "/clock", "/vehicle/odom", "/vehicle/joint_states", "/vehicle/slip",
         "/vehicle/cmd_articulation", "/scan", "/planner/path", "/planner/status",
-        "/converter/error_state", "/mpc/mode", "/mpc/diagnostics", "/mpc/predicted_path",
-        "/plant/diagnostics",
+        "/converter/error_state", "/mpc/mode", "/mpc/diagnostics", "/plant/diagnostics",
     }
+    lazy: dict[str, list[RawMessage]] = {"/vehicle/footprint": [], "/mpc/predicted_path": []}
     for m in raw.messages:
+        if m.topic in lazy:
+            lazy[m.topic].append(m)
+            continue
         if m.topic not in wanted:
             continue
         try:
@@ -760,17 +863,9 @@ def load_run(path: str | os.PathLike[str]) -> RunData:
     clock = _series(get("/clock"), {"t_clock": lambda m: m.clock.sec + m.clock.nanosec * 1e-9})
 
     scans = _scan_series(get("/scan"), odom)
-    footprints = _polyline_series(
-        [(s, np.array([[p.x, p.y] for p in m.polygon.points], dtype=np.float64).reshape(-1, 2))
-         for s, m in get("/vehicle/footprint")]
-    )
     planner_paths = _polyline_series(
         [(s, np.array([[p.pose.position.x, p.pose.position.y] for p in m.poses], dtype=np.float64).reshape(-1, 2))
          for s, m in get("/planner/path")]
-    )
-    predicted = _polyline_series(
-        [(s, np.array([[p.pose.position.x, p.pose.position.y] for p in m.poses], dtype=np.float64).reshape(-1, 2))
-         for s, m in get("/mpc/predicted_path")]
     )
     if not raw.complete:
         problems.append("bag incomplete (recorder did not close it): analysed up to its last complete chunk")
@@ -794,14 +889,14 @@ def load_run(path: str | os.PathLike[str]) -> RunData:
         plant=_diag_series(get("/plant/diagnostics")),
         planner_status=_diag_series(get("/planner/status")),
         scans=scans,
-        footprints=footprints,
         planner_paths=planner_paths,
-        predicted_paths=predicted,
         counts=raw.counts(),
         duplicates={k: v for k, v in duplicates.items() if v},
         complete=raw.complete,
         problems=problems,
         metadata=raw.metadata,
+        _lazy=lazy,
+        _decoder=decoder,
     )
 
 
