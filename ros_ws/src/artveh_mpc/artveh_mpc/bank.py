@@ -22,9 +22,12 @@ Tables (``bank_specs``):
   with alpha0 = beta0 (Paper B assumes both slip angles equal, section 3).
 
 Weights: every controller has its own :class:`MpcWeights` (``default_weights``); the paper
-gives no numbers, only that each was tuned for its region. Our rule (documented, tested in
-closed loop): Q on ``[e_d, e_h, ec_hat]`` fixed in spatial terms, and R, N scaled with the
-nominal speed so that the spatial response is similar in every speed band.
+gives no numbers, only that each was tuned for its region. Our rule (tested in closed loop):
+the same Q = diag(10, 2, 1) on ``[e_d, e_h, ec_hat]`` for all, and R = 0.5 / v0^2 on du,
+N = 0.05 / v0^2 on u: a manoeuvre of a given shape in path space needs an articulation
+rate proportional to v, so these scalings keep the trade-off between path error and
+steering effort the same in every speed band (the slip band changes the model, not the
+weights).
 """
 from __future__ import annotations
 
@@ -104,9 +107,10 @@ def alpha_nominal(beta0: float, p: VehicleParams, rule: str = "coupled") -> floa
 def default_weights(v0: float) -> MpcWeights:
     """The weights of a controller linearised at nominal speed v0 [m/s].
 
-    Q = diag(q_d, q_h, q_c) on ``[e_d, e_h, ec_hat]``; R on du and N on u grow with v0^2:
-    the same path-space manoeuvre needs an articulation rate proportional to v, so this
-    keeps the trade-off between path error and steering effort the same in every band.
+    Q = diag(10, 2, 1) on ``[e_d, e_h, ec_hat]``; R = 0.5 / v0^2 on du and N = 0.05 / v0^2
+    on u (v0 floored at 0.25 m/s): the same path-space manoeuvre needs an articulation rate
+    proportional to v, so scaling the input weights by 1/v0^2 keeps the trade-off between
+    path error and steering effort the same in every band.
     """
     s = max(float(v0), 0.25)
     return MpcWeights(q=(10.0, 2.0, 1.0), r=0.5 / s**2, n=0.05 / s**2)

@@ -79,6 +79,7 @@ class ClosedLoopResult:
     level: NDArray[np.int64]
     iterations: NDArray[np.int64]
     solve_time: NDArray[np.float64]
+    solve_cpu: NDArray[np.float64]
     slack: NDArray[np.float64]
     xy: NDArray[np.float64]
     max_abs_gamma: float
@@ -100,7 +101,8 @@ class ClosedLoopResult:
 
     def summary(self) -> dict[str, float]:
         """Headline numbers."""
-        st = self.solve_time[self.level == 0] if np.any(self.level == 0) else self.solve_time
+        good = self.level == 0 if np.any(self.level == 0) else np.ones(self.level.shape, dtype=bool)
+        st, sc = self.solve_time[good], self.solve_cpu[good]
         return {
             "rms_ed": self.rms_ed,
             "max_ed": self.max_ed,
@@ -111,6 +113,7 @@ class ClosedLoopResult:
             "solve_ms_p50": float(np.percentile(st, 50) * 1e3),
             "solve_ms_p99": float(np.percentile(st, 99) * 1e3),
             "solve_ms_max": float(np.max(st) * 1e3),
+            "solve_cpu_ms_p99": float(np.percentile(sc, 99) * 1e3),
             "iter_p99": float(np.percentile(self.iterations, 99)),
             "max_slack": float(np.max(self.slack)),
         }
@@ -151,7 +154,7 @@ def simulate(
     x = np.zeros(4) if initial is None else np.asarray(initial, dtype=np.float64).copy()
     n = int(math.floor(duration / ts + 1e-9))
     controller.reset()
-    rec = {k: np.zeros(n) for k in ("t", "e_d", "e_h", "gamma", "u", "v", "beta", "alpha", "solve_time", "slack")}
+    rec = {k: np.zeros(n) for k in ("t", "e_d", "e_h", "gamma", "u", "v", "beta", "alpha", "solve_time", "solve_cpu", "slack")}
     mode = np.zeros(n, dtype=np.int64)
     level = np.zeros(n, dtype=np.int64)
     iters = np.zeros(n, dtype=np.int64)
@@ -166,6 +169,7 @@ def simulate(
         rec["t"][k], rec["e_d"][k], rec["e_h"][k], rec["gamma"][k] = t, e_d, e_h, x[3]
         rec["u"][k], rec["v"][k], rec["beta"][k], rec["alpha"][k] = out.u, v, beta, alpha
         rec["solve_time"][k], rec["slack"][k] = out.result.solve_time, out.result.slack
+        rec["solve_cpu"][k] = out.result.solve_cpu
         mode[k], level[k], iters[k] = out.mode, int(out.level), out.result.iterations
         xy[k] = x[:2]
         uu = np.array([v, out.u])
@@ -188,6 +192,7 @@ def simulate(
         level=level,
         iterations=iters,
         solve_time=rec["solve_time"],
+        solve_cpu=rec["solve_cpu"],
         slack=rec["slack"],
         xy=xy,
         max_abs_gamma=gmax_seen,

@@ -8,8 +8,9 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   (k) + ``/vehicle/joint_states`` (k), matched by exact stamp
   (:class:`artveh_model.sync.StampSync`), it publishes ``/mpc/mode`` (std_msgs/Int32),
   ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with key-values ``status``,
-  ``status_val``, ``iterations``, ``solve_time_ms``, ``slack``, ``fallback_level``, ``mode``,
-  ``stop_requested``, ``switched``, ``rejected_inputs``, ``kind``),
+  ``status_val``, ``iterations``, ``solve_time_ms`` (wall), ``solve_cpu_ms`` (thread CPU),
+  ``slack``, ``fallback_level``, ``mode``, ``stop_requested``, ``switched``,
+  ``rejected_inputs``, ``kind``),
   ``/mpc/predicted_path`` (nav_msgs/Path, frame ``map``: the front body over the horizon,
   integrated with ``rk4_step`` from the odometry pose under the planned inputs, speed and
   slip held), then ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
@@ -242,6 +243,7 @@ class MpcNode(Node):
             _kv("status_val", r.status_val),
             _kv("iterations", r.iterations),
             _kv("solve_time_ms", f"{r.solve_time * 1e3:.4f}"),
+            _kv("solve_cpu_ms", f"{r.solve_cpu * 1e3:.4f}"),
             _kv("slack", f"{r.slack:.6g}"),
             _kv("fallback_level", int(out.level)),
             _kv("mode", out.mode),

@@ -192,6 +192,8 @@ class MpcResult:
         status_val: OSQP status value (SolverStatus), or -1 when OSQP was not run.
         iterations: ADMM iterations (0 when not run).
         solve_time: Wall time of update() + solve() [s].
+        solve_cpu: CPU time of this thread over the same call [s] (insensitive to other
+            processes competing for the CPU; compare with solve_time on a loaded machine).
         slack: Slack of the soft bounds at the solution [m] (0 when not ok).
     """
 
@@ -204,6 +206,7 @@ class MpcResult:
     iterations: int
     solve_time: float
     slack: float
+    solve_cpu: float = 0.0
 
 
 @dataclass
@@ -454,7 +457,9 @@ class LinearMpc:
         x0[I_UPREV] = up
         return x0
 
-    def _failed(self, status: str, status_val: int, iterations: int, solve_time: float) -> MpcResult:
+    def _failed(
+        self, status: str, status_val: int, iterations: int, solve_time: float, solve_cpu: float = 0.0
+    ) -> MpcResult:
         self.stats.failures += 1
         s = self.settings
         return MpcResult(
@@ -467,6 +472,7 @@ class LinearMpc:
             iterations=iterations,
             solve_time=solve_time,
             slack=0.0,
+            solve_cpu=solve_cpu,
         )
 
     def reset_warm_start(self) -> None:
@@ -526,25 +532,26 @@ class LinearMpc:
         x0 = self._x0(xs, up)
         self._l[:NX] = x0
         self._u[:NX] = x0
+        c0 = time.thread_time()
         t0 = time.perf_counter()
         try:
             self._solver.update(l=self._l, u=self._u)
             res = self._solver.solve(raise_error=False)
         except Exception:  # noqa: BLE001 - any solver error becomes a fallback, never a crash
-            dt = time.perf_counter() - t0
+            dt, dc = time.perf_counter() - t0, time.thread_time() - c0
             self.reset_warm_start()
-            return self._failed("solver_exception", -1, 0, dt)
-        dt = time.perf_counter() - t0
+            return self._failed("solver_exception", -1, 0, dt, dc)
+        dt, dc = time.perf_counter() - t0, time.thread_time() - c0
         status_val = int(res.info.status_val)
         iters = int(res.info.iter)
         accepted = status_val == _SOLVED or (self.settings.accept_inaccurate and status_val == _SOLVED_INACCURATE)
         if not accepted:
             self.reset_warm_start()
-            return self._failed(str(res.info.status), status_val, iters, dt)
+            return self._failed(str(res.info.status), status_val, iters, dt, dc)
         z = np.asarray(res.x, dtype=np.float64)
         if z.shape != (self._nz,) or not np.all(np.isfinite(z)):
             self.reset_warm_start()
-            return self._failed("non_finite_solution", status_val, iters, dt)
+            return self._failed("non_finite_solution", status_val, iters, dt, dc)
         L, s = self._lay, self.settings
         uf = z[L.u(0) : L.u(0) + s.control_horizon]
         u_plan = np.array([uf[L.j(n)] for n in range(s.horizon)])
@@ -559,4 +566,5 @@ class LinearMpc:
             iterations=iters,
             solve_time=dt,
             slack=max(0.0, float(z[L.s])),
+            solve_cpu=dc,
         )

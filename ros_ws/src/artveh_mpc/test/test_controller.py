@@ -134,6 +134,9 @@ def test_from_scenario_config():
     single = parse_scenario(dict(base, controller={"type": "single", "index": 2}))
     c2 = controller_from_config(single.controller, single.vehicle_params(), single.control_period)
     assert c2.bank.indices == [2] and c2.step(0.0, **GOOD).mode == 2
+    literal = parse_scenario(dict(base, controller={"type": "switching", "slip_compensation": False}))
+    assert not controller_from_config(literal.controller, literal.vehicle_params(), 0.2).slip_compensation
+    assert c.slip_compensation
     with pytest.raises(MpcConfigError):
         make(kind="single", index=13)
     with pytest.raises(MpcConfigError):
