@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest_bag import NS, Msgs, TYPES, circle_scenario
+from conftest_bag import NS, Msgs, circle_scenario
 
 from artveh_sim.analysis.bag_reader import read_raw_bag
 from artveh_sim.bag_writer import (
