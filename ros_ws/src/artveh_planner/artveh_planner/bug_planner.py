@@ -65,8 +65,9 @@ Beyond the thesis
     blocked. Returning within ``revisit_radius`` of an earlier hit point without being
     closer to the goal, or travelling ``stall_distance`` without getting closer to the goal
     than before, switches to *boundary following* (Bug1/TangentBug style): the vehicle keeps
-    the obstacle on the committed side at ``follow_distance`` (heading law on the nearest
-    sensed point, then the same footprint-checked candidates). It leaves the boundary
+    the obstacle on the committed side at ``follow_distance`` (heading law on the sensed
+    point nearest to a point half a turning radius ahead of P1, so that concave corners are
+    turned early; then the same footprint-checked candidates). It leaves the boundary
     (TangentBug's rule) when the free straight distance toward the goal would bring it
     closer than the closest it has been while following, and the Paper D rollout is clear.
     Coming back to where following began (within ``revisit_radius``, heading within 90 deg,
@@ -97,6 +98,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from artveh_model.bezier import bezier_derivative, bezier_points
+from artveh_model.footprint import body_polygons
 from artveh_model.params import VehicleParams
 
 from .errors import PlannerError
@@ -111,6 +113,7 @@ __all__ = [
     "smooth_waypoints",
     "predict_articulation",
     "body_clearance",
+    "steady_articulation",
     "MODES",
 ]
 
@@ -149,7 +152,7 @@ class BugPlannerConfig:
             a rate bound, else 0.25 m.
         heading_length: L_h of the heading law kappa = beta / L_h [m].
         fan_size: Constant-curvature fallback candidates (odd, >= 3).
-        follow_distance: Boundary-following distance [m]; None: max(d_min, 1.0).
+        follow_distance: Boundary-following distance [m]; None: max(d_min, 2.0).
         revisit_radius: Hit points / the follow start count as revisited within this [m].
         progress_eps: Smallest improvement of the goal distance that counts [m].
         stall_distance: Travel without progress that counts as a loop [m]; None:
@@ -350,6 +353,40 @@ def _disc_layout(p: VehicleParams, footprint: bool) -> tuple[NDArray[np.float64]
     cf, rf = offs(p.l1)
     cr, rr = offs(p.l2)
     return cf, cr, max(rf, rr)
+
+
+def steady_articulation(kappa: float, p: VehicleParams) -> float:
+    """Articulation whose steady no-slip curvature is kappa [rad] (clipped to the bound).
+
+    Solves ``sin(g) = kappa (l1 cos(g) + l2)`` in closed form:
+    ``g = asin(kappa l2 / sqrt(1 + (kappa l1)^2)) + atan(kappa l1)``.
+    """
+    a = kappa * p.l1
+    r = math.sqrt(1.0 + a * a)
+    arg = max(-1.0, min(1.0, kappa * p.l2 / r))
+    g = math.asin(arg) + math.atan(a)
+    return max(-p.max_articulation, min(p.max_articulation, g))
+
+
+def _escape_radii(p: VehicleParams, kappa: float, footprint: bool) -> tuple[float, float, float]:
+    """(R1, inner, outer) radii of the annulus swept by the footprint turning steadily at kappa.
+
+    From :func:`artveh_model.footprint.body_polygons` at the steady articulation: R1 is the
+    radius of P1's circle, inner / outer the nearest / farthest footprint point from the
+    turning centre.
+    """
+    from shapely.geometry import Point
+
+    r1 = 1.0 / kappa
+    centre = Point(0.0, r1)
+    if not footprint:
+        hw = 0.5 * p.width
+        return r1, r1 - hw, r1 + hw
+    g = steady_articulation(kappa, p)
+    polys = body_polygons(np.array([0.0, 0.0, 0.0, g]), p)
+    inner = min(poly.exterior.distance(centre) if not poly.contains(centre) else 0.0 for poly in polys)
+    outer = max(math.hypot(cx, cy - r1) for poly in polys for cx, cy in poly.exterior.coords)
+    return r1, float(inner), float(outer)
 
 
 def _body_frames(x: NDArray[np.float64], y: NDArray[np.float64], th: NDArray[np.float64],
@@ -560,6 +597,8 @@ class Rollout:
         goal_at: Waypoint index within the goal tolerance (or -1).
         clear_steps: Leading waypoints with clearance (filled by the check).
         clearance: Smallest screened clearance over the horizon [m].
+        safe: The footprint is clear over the whole horizon.
+        escape: At the end a full turn at the planning curvature (either way) is clear.
     """
 
     kappa: NDArray[np.float64]
@@ -574,6 +613,7 @@ class Rollout:
     clear_steps: int = 0
     clearance: float = math.inf
     safe: bool = False
+    escape: bool = False
 
     @property
     def waypoints(self) -> NDArray[np.float64]:
@@ -675,8 +715,12 @@ class BugPlanner:
         self.kappa_plan = config.curvature_margin * self.kappa_limit
         self.r_plan = 1.0 / self.kappa_plan
         self._discs_f, self._discs_r, self._disc_r = _disc_layout(params, config.footprint_check)
+        self._escape_radii = _escape_radii(params, self.kappa_plan, config.footprint_check)
+        for n in range(2, max(int(config.lookahead_steps), 64) + 2):
+            if min(int(config.bezier_points), n) >= 3:
+                _piece_matrix(n, min(int(config.bezier_points), n) - 1)  # warm the cache
         self.follow_distance = (config.follow_distance if config.follow_distance is not None
-                                else max(config.safe_distance, 1.0))
+                                else max(config.safe_distance, 2.0))
         self.stall_distance = (config.stall_distance if config.stall_distance is not None
                                else _TWO_PI / self.kappa_limit + 4.0 * config.sensing_range)
         self._max_search = config.max_search_distance
@@ -837,22 +881,46 @@ class BugPlanner:
         if self._behaviour == "boundary_following" and self._terminal is None:
             follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
             self._screen([follow], tree, need, ds)
-            primary = follow
-            mode = "avoiding"
+            self._escape_check([follow], tree, need)
+            chosen = follow
+            if not (follow.safe and follow.escape):
+                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
+                self._screen(fan, tree, need, ds)
+                self._escape_check([r for r in fan if r.safe], tree, need)
+                chosen = self._pick_follow(fan, follow)
+            if not reason:
+                reason = "following the boundary" if chosen.safe else "no clear candidate"
+            return self._finish(chosen, "avoiding", reason, x, y, th, g, ds, pts, tree, need, dgoal)
         else:
             primary = paper
             mode = "avoiding" if (self._episode or paper.avoided >= 0) else "driving"
+        self._escape_check([primary], tree, need)
         chosen = primary
-        if not primary.safe:
+        if not (primary.safe and primary.escape):
             fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
             self._screen(fan, tree, need, ds)
-            chosen = self._pick(fan, primary, x, y)
-            mode = "avoiding"
+            self._escape_check([r for r in fan if r.safe], tree, need)
+            with_escape = [r for r in fan if r.safe and r.escape]
+            if with_escape:
+                chosen = self._pick(with_escape, primary, x, y)
+                why = "fallback candidate (Paper D path blocked)" if not primary.safe else \
+                    "fallback candidate (no room to turn at the end of the Paper D path)"
+            elif primary.safe:
+                why = ""
+            else:
+                chosen = self._pick(fan, primary, x, y)
+                why = "fallback candidate (Paper D path blocked)" if chosen.safe else "no clear candidate"
+            if chosen is not primary:
+                mode = "avoiding"
             if not reason:
-                reason = "fallback candidate (Paper D path blocked)" if chosen.safe else "no clear candidate"
+                reason = why
         if not reason:
             reason = "Paper D step 3 active" if paper.avoided >= 0 else ""
 
+        return self._finish(chosen, mode, reason, x, y, th, g, ds, pts, tree, need, dgoal)
+
+    def _finish(self, chosen: Rollout, mode: str, reason: str, x: float, y: float, th: float, g: float,
+                ds: float, pts: NDArray[np.float64], tree: cKDTree | None, need: float, dgoal: float) -> PlanResult:
         path, kappa, smoothing, clear_min, fp_ok, states = self._smooth_and_check(chosen, x, y, th, g, ds, pts, tree, need)
         self._plan_states = states
         mode_out = self._terminal if self._terminal is not None else mode
@@ -993,18 +1061,22 @@ class BugPlanner:
         xs, ys, ths, ks = [x], [y], [th], []
         k_prev = k0
         goal_at = -1
+        look = self.r_plan
         for i in range(n):
+            # The boundary is sensed from a point half a turning radius ahead, so that a wall
+            # ahead (a concave corner) takes over from the wall alongside early enough to turn.
+            ax, ay = x + look * math.cos(th), y + look * math.sin(th)
             if len(pts):
-                d2 = (pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2
+                d2 = (pts[:, 0] - ax) ** 2 + (pts[:, 1] - ay) ** 2
                 j = int(np.argmin(d2))
                 dist = math.sqrt(float(d2[j]))
             else:
                 dist = math.inf
             if dist <= cfg.sensing_range:
-                nx_, ny_ = (x - pts[j, 0]) / max(dist, 1e-9), (y - pts[j, 1]) / max(dist, 1e-9)
+                nx_, ny_ = (ax - pts[j, 0]) / max(dist, 1e-9), (ay - pts[j, 1]) / max(dist, 1e-9)
                 # Travel direction with the obstacle on side -s... (s=+1: obstacle on the right).
                 tx, ty = (ny_, -nx_) if s > 0 else (-ny_, nx_)
-                theta_ref = math.atan2(ty, tx) - s * math.atan((dist - self.follow_distance) / 1.0)
+                theta_ref = math.atan2(ty, tx) - s * math.atan((dist - self.follow_distance) / self.r_plan)
                 k_des = _wrap(theta_ref - th) / cfg.heading_length
             else:
                 k_des = -s * 0.5 * self.kappa_plan  # lost the boundary: turn back toward it
@@ -1117,6 +1189,56 @@ class BugPlanner:
                 else:
                     r.clear_steps = n_wp
                     r.safe = True
+
+    def _escape_check(self, rolls: list[Rollout], tree: cKDTree | None, need: float) -> None:
+        """Room to turn at the end of each rollout (inevitable-collision check).
+
+        A vehicle at constant speed that cannot stop is only safe beyond the horizon if it
+        can keep turning: the end state has an *escape circle* when the annulus swept by the
+        footprint turning at the planning curvature (either way, radii from
+        ``body_polygons`` at the steady articulation, widened by the clearance) holds no
+        sensed point. Unknown space counts as free. Rollouts with an escape circle are
+        preferred; in a corridor narrower than a turn none has one and the others are used.
+        """
+        if tree is None:
+            for r in rolls:
+                r.escape = True
+            return
+        if not rolls:
+            return
+        ends = [(len(r.x) - 1) if r.goal_at < 0 else r.goal_at for r in rolls]
+        ex = np.array([r.x[e] for r, e in zip(rolls, ends)])
+        ey = np.array([r.y[e] for r, e in zip(rolls, ends)])
+        eth = np.array([r.th[e] for r, e in zip(rolls, ends)])
+        r1, r_in, r_out = self._escape_radii
+        nx, ny = -np.sin(eth), np.cos(eth)
+        centres = np.vstack([np.column_stack([ex + r1 * nx, ey + r1 * ny]),
+                             np.column_stack([ex - r1 * nx, ey - r1 * ny])])
+        c = max(need, 0.0)
+        n_out = tree.query_ball_point(centres, r_out + c, return_length=True)
+        n_in = tree.query_ball_point(centres, max(r_in - c, 0.0), return_length=True)
+        free = (np.asarray(n_out) - np.asarray(n_in)) == 0
+        m = len(rolls)
+        for j, r in enumerate(rolls):
+            r.escape = bool(free[j] or free[m + j] or r.goal_at >= 0)
+
+    def _pick_follow(self, fan: list[Rollout], follow: Rollout) -> Rollout:
+        """Fallback while following: the candidate nearest the follow rollout's curvature.
+
+        Preference: clear with an escape circle; else the follow rollout itself if clear;
+        else any clear candidate; else the one clear longest. Among equals the candidate
+        whose curvature is nearest the follow rollout's mean curvature over its clear part.
+        """
+        km = float(np.mean(follow.kappa[: max(1, follow.clear_steps)])) if len(follow.kappa) else 0.0
+        tier1 = [r for r in fan if r.safe and r.escape]
+        if tier1:
+            return min(tier1, key=lambda r: abs(r.target - km))
+        if follow.safe:
+            return follow
+        tier3 = [r for r in fan if r.safe]
+        if tier3:
+            return min(tier3, key=lambda r: abs(r.target - km))
+        return max(fan + [follow], key=lambda r: (r.clear_steps, r.clearance))
 
     def _pick(self, fan: list[Rollout], primary: Rollout, x: float, y: float) -> Rollout:
         """Best fallback: safe candidates by heading to the goal and committed side; else the longest clear."""

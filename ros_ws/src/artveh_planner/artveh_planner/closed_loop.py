@@ -32,10 +32,10 @@ from artveh_model.footprint import body_polygons
 from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 
-from .bug_planner import BugPlanner, BugPlannerConfig, PlanResult
+from .bug_planner import BugPlanner, BugPlannerConfig, PlanResult, steady_articulation
 from .converter_core import PathErrorTracker, TrackerConfig
 
-__all__ = ["Sensor", "ClosedLoopResult", "run_closed_loop", "steady_articulation"]
+__all__ = ["Sensor", "ClosedLoopResult", "run_closed_loop"]
 
 
 class Sensor(Protocol):
@@ -45,19 +45,6 @@ class Sensor(Protocol):
     angle_increment: float
 
     def scan(self, x: float, y: float, theta: float, rng: np.random.Generator) -> NDArray[np.float64]: ...
-
-
-def steady_articulation(kappa: float, p: VehicleParams) -> float:
-    """Articulation whose steady no-slip curvature is kappa [rad] (clipped to the bound).
-
-    Solves ``sin(g) = kappa (l1 cos(g) + l2)`` in closed form:
-    ``g = asin(kappa l2 / sqrt(1 + (kappa l1)^2)) + atan(kappa l1)``.
-    """
-    a = kappa * p.l1
-    r = math.sqrt(1.0 + a * a)
-    arg = max(-1.0, min(1.0, kappa * p.l2 / r))
-    g = math.asin(arg) + math.atan(a)
-    return max(-p.max_articulation, min(p.max_articulation, g))
 
 
 @dataclass
