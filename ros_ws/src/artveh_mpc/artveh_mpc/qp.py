@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import osqp
@@ -86,7 +86,10 @@ class MpcWeights:
         r: R on the input change ``du = gamma_dot_n - gamma_dot_{n-1}`` [s^2/rad^2].
         n: N on the input ``gamma_dot`` (set-point 0) [s^2/rad^2].
         slack_linear: Linear penalty on the soft-bound slack [1/m] (exact-penalty part).
-        slack_quadratic: Quadratic penalty on the slack [1/m^2].
+        slack_quadratic: Quadratic penalty on the slack [1/m^2]. The defaults (100, 100)
+            dominate the e_d cost near the bound (q_d = 10 per step) yet keep ADMM well
+            conditioned when the slack is active: (1e3, 1e4) needed 2-4x the iterations on
+            states beyond the bound and more max-iteration failures (bench_mpc.py, wide).
 
     Raises:
         MpcConfigError: On a negative or non-finite weight, or ``r = n = 0`` (the QP would
@@ -96,8 +99,8 @@ class MpcWeights:
     q: tuple[float, float, float] = (1.0, 1.0, 1.0)
     r: float = 1.0
     n: float = 0.1
-    slack_linear: float = 1.0e3
-    slack_quadratic: float = 1.0e4
+    slack_linear: float = 100.0
+    slack_quadratic: float = 100.0
 
     def __post_init__(self) -> None:
         if len(self.q) != 3:
@@ -235,9 +238,10 @@ class _Layout:
 
 @dataclass
 class _Stats:
+    """Counters of one controller (solve() calls and failed ones)."""
+
     solves: int = 0
     failures: int = 0
-    extra: dict[str, int] = field(default_factory=dict)
 
 
 class LinearMpc:

@@ -87,14 +87,15 @@ def test_paper_b_switching_and_single():
 def test_articulation_never_exceeds_its_bound_on_a_too_tight_circle(rate_max):
     """A circle tighter than the vehicle can turn: the MPC saturates gamma, never exceeds it."""
     p = VehicleParams()
-    R = 0.8 * p.min_turn_radius
+    R = 0.5 * p.min_turn_radius
     ctrl = PathController.build(p, 0.2, kind="single", index=5, rate_max=rate_max)
     slip = SlipModel(ConstantSlip(0.05), CoupledRearSlip())
     r = simulate(ctrl, p, CircleRef((0.0, R), R), PiecewiseConstant.constant(1.0), slip, 60.0,
                  initial=np.array([0.0, -0.5, 0.3, -0.2]))
     assert r.finite
     assert r.max_abs_gamma <= p.max_articulation + 1e-9
-    assert np.max(np.abs(r.gamma)) == pytest.approx(p.max_articulation, abs=1e-3)  # it did saturate
+    assert np.max(np.abs(r.gamma)) == pytest.approx(p.max_articulation, abs=1e-9)  # it did saturate
+    assert np.mean(np.abs(r.gamma) > p.max_articulation - 0.01) > 0.3  # ... and pressed on the bound
     if rate_max is not None:
         assert np.max(np.abs(r.u)) <= rate_max + 1e-12
     assert int(np.max(r.level)) <= 1
