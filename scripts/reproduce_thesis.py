@@ -132,7 +132,11 @@ def main(argv: "list[str] | None" = None) -> int:
             running.pop(name, None)
             say(f"[{len(done):2d}/{total}] {name:<28s} {line}")
 
+    stopping = threading.Event()
+
     def run_one(name: str) -> None:
+        if stopping.is_set():
+            return
         d = runs_dir / name
         if args.reuse and reusable(d):
             finished(name, "reused (bag and summary.json exist)")
@@ -178,6 +182,13 @@ def main(argv: "list[str] | None" = None) -> int:
                 error = f"run_scenario.py exited with code {rc}"
         loads.put((name, d, rc, wall, error, False))
 
+    def run_safely(name: str) -> None:
+        try:
+            run_one(name)
+        except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others
+            finished(name, f"FAILED: {type(exc).__name__}: {exc}")
+            loads.put((name, runs_dir / name, None, None, f"{type(exc).__name__}: {exc}", False))
+
     def loader() -> None:
         # Reads each bag as soon as its run ends, while the other runs go on.
         while True:
@@ -185,7 +196,10 @@ def main(argv: "list[str] | None" = None) -> int:
             if item is None:
                 return
             name, d, rc, wall, error, reused = item
-            rec = thesis_report.load_record(name, d, exit_code=rc, wall_s=wall, error=error, reused=reused)
+            try:
+                rec = thesis_report.load_record(name, d, exit_code=rc, wall_s=wall, error=error, reused=reused)
+            except Exception as exc:  # noqa: BLE001 - load_record reports bad bags itself; this is a last guard
+                rec = thesis_report.RunRecord(name, d, rc, wall, None, f"could not be read: {exc}", reused)
             with lock:
                 records[name] = rec
 
@@ -201,15 +215,19 @@ def main(argv: "list[str] | None" = None) -> int:
     load_thread.start()
     tick = threading.Thread(target=ticker, args=(stop,), daemon=True)
     tick.start()
+    pool = ThreadPoolExecutor(max_workers=args.jobs)
     try:
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            for f in [pool.submit(run_one, n) for n in order]:
-                f.result()
+        for f in [pool.submit(run_safely, n) for n in order]:
+            f.result()
     except KeyboardInterrupt:
-        say("[reproduce] interrupted")
+        # The running run_scenario.py processes got the SIGINT too and stop cleanly.
+        stopping.set()
+        say("[reproduce] interrupted: waiting for the running scenarios to stop; no report written")
+        pool.shutdown(wait=True, cancel_futures=True)
         return 130
     finally:
         stop.set()
+    pool.shutdown(wait=True)
     t_runs = time.monotonic() - t_start
     say(f"[reproduce] all runs ended after {_fmt_time(t_runs)}; reading the remaining bags")
     loads.put(None)

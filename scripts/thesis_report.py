@@ -1657,6 +1657,8 @@ class _Builder:
                 self.doc.table(*metrics_table(sweep, _NAV_ROWS))
                 self.add_verdicts([verdict_navigation(f"{label}, d_min sweep runs", sweep),
                                    verdict_dmin_sweep(pts)])
+        self.doc.p("Not reproduced as a run: Paper D Fig 6, a geometric illustration of Bezier smoothing with 3, 4 "
+                   "and 6 control points (the planner's smoothing is unit-tested in artveh_planner).", "note")
         if not sweep_points:
             self.add_verdicts([Verdict("D", "Fig 10 d_min sweep", "a large d_min makes the path oscillate", "-",
                                        None, "No d_min sweep (same arena, start and goal, different d_min) was "
