@@ -20,8 +20,9 @@ Paper D, steps 1-4 (what is implemented, and how the text was read)
    paper, as a proportional heading law), bounded by the articulation limit (with
    ``curvature_margin``) and by a curvature ramp (``curvature_ramp`` metres from 0 to the
    limit, standing for the finite articulation rate). When the goal lies inside the
-   turning circle on its side the step goes straight (a constant-speed vehicle that turned
-   would orbit the goal for ever).
+   turning circle on its side the steps go straight (a constant-speed vehicle that turned
+   would orbit the goal for ever) until it is 1.2 turning radii from the circle's centre
+   (hysteresis: room for the tangent run to the goal despite tracking lag).
 3. *Obstacle avoidance*: at the candidate next waypoint ``P_{k+1}``, sensed points with
    ``Dis_obs < d_min`` whose bearing from ``P_{k+1}`` is within ``+-theta_min`` of the goal
    bearing ``theta_g`` are "in front" (the paper's garbled condition
@@ -150,7 +151,10 @@ class BugPlannerConfig:
         curvature_ramp: Travel from zero to the limit curvature [m], standing for the finite
             articulation rate; None: ``V gmax / max_articulation_rate`` when the vehicle has
             a rate bound, else 0.25 m.
-        heading_length: L_h of the heading law kappa = beta / L_h [m].
+        heading_length: L_h of the heading law kappa = beta / L_h [m]. Short (0.5 m): the
+            law saturates at the curvature bound for |beta| > ~0.2 rad, i.e. it turns at full
+            lock until nearly aligned with the goal, as a curvature-bounded vehicle must to
+            reach a goal near its turning circle (a soft law under-turns and misses it).
         fan_size: Constant-curvature fallback candidates (odd, >= 3).
         follow_distance: Boundary-following distance [m]; None: max(d_min, 2.0).
         revisit_radius: Hit points / the follow start count as revisited within this [m].
@@ -179,7 +183,7 @@ class BugPlannerConfig:
     footprint_clearance: float = 0.2
     curvature_margin: float = 0.95
     curvature_ramp: float | None = None
-    heading_length: float = 1.5
+    heading_length: float = 0.5
     fan_size: int = 11
     follow_distance: float | None = None
     revisit_radius: float = 2.0
@@ -742,6 +746,7 @@ class BugPlanner:
         self.hit_points: list[tuple[float, float, float]] = []  # (x, y, goal distance)
         self._follow_start: tuple[float, float, float, float] | None = None  # x, y, heading, travelled
         self._follow_best = math.inf
+        self._goal_straight = False  # going straight because the goal is inside the turning circle
 
     # ------------------------------------------------------------------ public
     @property
@@ -965,11 +970,18 @@ class BugPlanner:
         k = min(max(k_des, -self.kappa_plan), self.kappa_plan)
         return min(max(k, k_prev - dk), k_prev + dk)
 
-    def _goal_in_turn_circle(self, x: float, y: float, th: float, beta: float) -> bool:
+    def _goal_in_turn_circle(self, x: float, y: float, th: float, beta: float, straight: bool) -> bool:
+        """Goal too close to the turning circle on its side to be reached by turning now.
+
+        Hysteresis: once going straight for this reason, keep going straight until the goal
+        is 1.2 turning radii from the circle's centre (room for the tangent run despite
+        tracking lag); start going straight only when it is inside the circle itself.
+        """
         side = 1.0 if beta >= 0 else -1.0
         cx = x - side * self.r_plan * math.sin(th)
         cy = y + side * self.r_plan * math.cos(th)
-        return math.hypot(self.config.goal_x - cx, self.config.goal_y - cy) < self.r_plan * 0.98
+        d = math.hypot(self.config.goal_x - cx, self.config.goal_y - cy)
+        return d < self.r_plan * (1.2 if straight else 1.0)
 
     def _rollout_paper_d(self, x: float, y: float, th: float, g: float, k0: float, ds: float,
                          n: int, pts: NDArray[np.float64], tree: cKDTree | None) -> Rollout:
@@ -981,10 +993,14 @@ class BugPlanner:
         k_prev = k0
         avoided = -1
         goal_at = -1
+        straight = self._goal_straight
         for i in range(n):
             theta_g = math.atan2(gy - y, gx - x)
             beta = _wrap(theta_g - th)
-            if self._goal_in_turn_circle(x, y, th, beta):
+            straight = self._goal_in_turn_circle(x, y, th, beta, straight)
+            if i == 0:
+                self._goal_straight = straight
+            if straight:
                 k_des = 0.0
             else:
                 k_des = beta / cfg.heading_length
