@@ -141,9 +141,8 @@ def simulate(
         duration: Simulated time [s].
         ts: Control period [s].
         sim_step: Plant step [s]; ts must be an integer multiple.
-        initial: [x1, y1, theta1, gamma]; default: on the circle at its point nearest the
-            origin-side start, heading along the tangent, gamma = 0 (the scenarios start at
-            (0, 0) heading 0 on a circle centred at (0, R)).
+        initial: [x1, y1, theta1, gamma]; default zeros (the shipped circle scenarios start
+            at (0, 0) heading 0, on a ccw circle centred at (0, R)).
 
     Returns:
         The per-tick records.
