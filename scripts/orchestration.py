@@ -220,23 +220,24 @@ class _Monitor:
             have = {i.node_name for i in self.node.get_publishers_info_by_topic(topic)}
             if not set(pubs) <= have:
                 return False, f"waiting for a publisher of {topic}"
-        recorder_subs = {i.topic_name for i in self.node.get_subscriptions_info_by_topic("/vehicle/odom")
-                         if i.node_name == "recorder"}
-        if not recorder_subs:
+        if not any(i.node_name == "recorder" for i in self.node.get_subscriptions_info_by_topic("/vehicle/odom")):
             return False, "waiting for the recorder's subscriptions"
         return True, "connected"
 
     def start_plant(self, timeout: float) -> bool:
-        from std_srvs.srv import Trigger
+        """Send the (latched) start message; True once the plant has subscribed to it."""
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import Empty
 
-        client = self.node.create_client(Trigger, "/plant/start")
-        if not client.wait_for_service(timeout_sec=timeout):
-            return False
-        future = client.call_async(Trigger.Request())
+        pub = self.node.create_publisher(Empty, "/plant/start", QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         end = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < end:
+        while pub.get_subscription_count() < 1:
+            if time.monotonic() > end:
+                return False
             self.executor.spin_once(timeout_sec=0.05)
-        return future.done() and future.result() is not None and future.result().success
+        pub.publish(Empty())
+        return True
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -394,7 +395,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
                                EXIT_NODE_FAILED)
         monitor.spin_for(0.5)  # let the endpoints the graph shows finish matching
         if not monitor.start_plant(10.0):
-            raise RunError("the plant did not accept the start request", EXIT_NODE_FAILED)
+            raise RunError("the plant did not subscribe to /plant/start", EXIT_NODE_FAILED)
         say(f"graph connected in {time.monotonic() - wall_start:.1f} s; running")
         run_start = time.monotonic()
         last_report = 0.0
@@ -515,6 +516,13 @@ def main(argv: list[str] | None = None) -> int:
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.code
+    except Exception as exc:  # a bug: one line here, the traceback in a file
+        import traceback
+
+        log = Path(tempfile.gettempdir()) / "artveh-run_scenario-traceback.txt"
+        log.write_text(traceback.format_exc())
+        print(f"error: internal failure ({type(exc).__name__}: {exc}); traceback in {log}", file=sys.stderr)
+        return EXIT_NODE_FAILED
     s = result.summary
     print(f"outcome: {s['outcome']} at t = {s['sim_time']:.1f} s, {s['real_time_factor']}x real time"
           + (f"; failure: {s['failure']}" if s.get("failure") else ""))

@@ -12,50 +12,37 @@ from __future__ import annotations
 import math
 import time
 
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
+from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.world_markers import world_markers
-
-STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def _param(node: Node, name: str, default, description: str, read_only: bool = True):
-    return node.declare_parameter(
-        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
-
 
 class PlantNode(Node):
     """Publishes the simulated vehicle's state and applies the articulation-rate command."""
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__("plant", **node_kwargs)
-        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle, speed, slip, obstacles).")
-        self.realtime = _param(self, "realtime", False, "Advance on the wall clock instead of lockstep.")
-        self.resend_timeout = _param(self, "resend_timeout", 1.0,
+        path = declare(self, "scenario_file", "", "Scenario YAML (vehicle, speed, slip, obstacles).")
+        self.realtime = declare(self, "realtime", False, "Advance on the wall clock instead of lockstep.")
+        self.resend_timeout = declare(self, "resend_timeout", 1.0,
                                      "Lockstep: wall seconds without a command before tick k is re-published.")
-        self.hold_timeout = _param(self, "hold_timeout", 0.5,
+        self.hold_timeout = declare(self, "hold_timeout", 0.5,
                                    "Realtime: wall seconds a command is held before the vehicle stops.")
-        autostart = _param(self, "autostart", True,
-                           "Start at once (after min_subscribers); false: wait for the ~/start service.")
-        self.min_subscribers = _param(self, "min_subscribers", 1,
+        autostart = declare(self, "autostart", True,
+                           "Start at once (after min_subscribers); false: wait for a message on /plant/start.")
+        self.min_subscribers = declare(self, "min_subscribers", 1,
                                       "Subscribers /vehicle/odom must have before tick 0 is published.")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
@@ -70,7 +57,9 @@ class PlantNode(Node):
         self.pub_odom = self.create_publisher(Odometry, "/vehicle/odom", STATE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, "/world/markers", LATCHED_QOS)
         self.create_subscription(JointState, "/vehicle/cmd_articulation", self._on_command, STATE_QOS)
-        self.create_service(Trigger, "~/start", self._on_start)
+        # A latched topic rather than a service: it works under every executor (services do
+        # not under rclpy 7.1.6's EventsExecutor) and a start sent early is not lost.
+        self.create_subscription(Empty, "/plant/start", self._on_start, LATCHED_QOS)
 
         self.started = False
         self.start_requested = bool(autostart)
@@ -87,11 +76,8 @@ class PlantNode(Node):
             f"Ts={self.scenario.control_period}s, {self.sim.substeps} sub-steps")
 
     # ------------------------------------------------------------------ callbacks
-    def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+    def _on_start(self, _msg: Empty) -> None:
         self.start_requested = True
-        response.success = True
-        response.message = "started" if self.started else "starting"
-        return response
 
     def _on_command(self, msg: JointState) -> None:
         try:
@@ -203,20 +189,7 @@ class PlantNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_sim plant``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantNode()
-        rclpy.spin(node)
-    except ArtvehError as exc:
-        print(f"plant: {exc}", flush=True)
-        raise SystemExit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node("plant", PlantNode, args)
 
 
 if __name__ == "__main__":

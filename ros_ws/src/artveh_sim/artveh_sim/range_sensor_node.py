@@ -9,20 +9,15 @@ gives the same scan.
 from __future__ import annotations
 
 import numpy as np
-import rclpy
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, stamp_to_ns, yaw_of
+from artveh_ros.node_runtime import STATE_QOS, declare, run_node
 from artveh_sim.ray_cast import RangeSensor
-
-STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class RangeSensorNode(Node):
@@ -31,16 +26,12 @@ class RangeSensorNode(Node):
     def __init__(self, **node_kwargs) -> None:
         super().__init__("range_sensor", **node_kwargs)
 
-        def param(name, default, description):
-            return self.declare_parameter(
-                name, default, ParameterDescriptor(description=description, read_only=True)).value
-
-        path = param("scenario_file", "", "Scenario YAML (obstacles, sensor settings, seed).")
+        path = declare(self, "scenario_file", "", "Scenario YAML (obstacles, sensor settings, seed).")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         scenario = load_scenario(path)
         s = scenario.sensor
-        self.seed = int(param("seed", scenario.seed, "Noise seed (default: the scenario's seed)."))
+        self.seed = int(declare(self, "seed", scenario.seed, "Noise seed (default: the scenario's seed)."))
         self.sensor = RangeSensor(scenario.obstacle_geometries(), max_range=s.range, fov=s.fov,
                                   beams=s.beams, noise_std=s.noise_std, min_range=s.min_range)
         self.pub = self.create_publisher(LaserScan, "/scan", STATE_QOS)
@@ -67,20 +58,7 @@ class RangeSensorNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_sim range_sensor``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = RangeSensorNode()
-        rclpy.spin(node)
-    except ArtvehError as exc:
-        print(f"range_sensor: {exc}", flush=True)
-        raise SystemExit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node("range_sensor", RangeSensorNode, args)
 
 
 if __name__ == "__main__":

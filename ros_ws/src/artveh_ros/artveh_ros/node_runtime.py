@@ -1,0 +1,67 @@
+"""How every artveh node process runs: init, executor, clean shutdown, one-line errors.
+
+The node wrappers of all packages call :func:`run_node` from their ``main()``. The executor
+is rclpy's SingleThreadedExecutor: every callback of a node is serialised, so a node's state
+needs no locks. (rclpy 7.1.6's EventsExecutor costs about a third of the CPU per message,
+``scripts/bench_executor.py``, but here it fires no timers, answers no service calls and
+ignores SIGINT, so it is not used.)
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from artveh_model.errors import ArtvehError
+
+# QoS of the lockstep protocol (docs/architecture.md).
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+EXIT_INVALID = 2
+
+
+def declare(node: Node, name: str, default: Any, description: str, read_only: bool = True) -> Any:
+    """Declare a parameter with its description and return its value (read once, at start)."""
+    return node.declare_parameter(
+        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+
+
+def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None) -> None:
+    """Create a node and spin it until SIGINT or shutdown.
+
+    A configuration problem (:class:`ArtvehError`, e.g. a bad scenario file) is printed as
+    one line and exits with code 2, never a traceback.
+
+    Args:
+        name: the executable's name, for error lines.
+        factory: builds the node (after ``rclpy.init``).
+        args: command-line arguments for rclpy (default ``sys.argv``).
+    """
+    rclpy.init(args=args)
+    node = None
+    executor = None
+    try:
+        executor = SingleThreadedExecutor()
+        node = factory()
+        executor.add_node(node)
+        executor.spin()
+    except ArtvehError as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
+        raise SystemExit(EXIT_INVALID)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
