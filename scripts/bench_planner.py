@@ -64,14 +64,29 @@ def record(path: str, duration: float | None) -> tuple[list, object, object, str
     return ticks, params, cfg, res.outcome
 
 
-def replay(ticks, params, cfg, repeat: int) -> np.ndarray:
-    best = np.full(len(ticks), np.inf)
+def replay(ticks, params, cfg, repeat: int) -> tuple[np.ndarray, np.ndarray]:
+    """Best-of-``repeat`` wall time and CPU time (this process) of every update [s]."""
+    wall = np.full(len(ticks), np.inf)
+    cpu = np.full(len(ticks), np.inf)
     for _ in range(repeat):
         planner = BugPlanner(params, cfg)
         for i, (t, st, v, pts) in enumerate(ticks):
+            c0 = time.process_time()
             t0 = time.perf_counter()
             planner.update(t, st, v, pts)
-            best[i] = min(best[i], time.perf_counter() - t0)
+            wall[i] = min(wall[i], time.perf_counter() - t0)
+            cpu[i] = min(cpu[i], time.process_time() - c0)
+    return wall, cpu
+
+
+def _calibration() -> float:
+    """Seconds for an empty Python loop of 1e6 iterations (machine speed / load indicator)."""
+    best = np.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(1_000_000):
+            pass
+        best = min(best, time.perf_counter() - t0)
     return best
 
 
@@ -82,16 +97,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds to record (default: scenario)")
     args = ap.parse_args(argv)
     paths = args.scenarios or [str(ROOT / "ros_ws/src/artveh_sim/scenarios" / n) for n in DEFAULT]
-    allt = []
+    print(f"calibration: empty Python loop of 1e6 iterations takes {_calibration() * 1e3:.1f} ms "
+          f"(about 20-30 ms on an idle modern core; more means a loaded machine)")
+    allw, allc = [], []
+
+    def line(label: str, w: np.ndarray, c: np.ndarray) -> str:
+        return (f"{label}: time per update [ms] wall p50 {np.percentile(w, 50):.3f} p99 {np.percentile(w, 99):.3f} "
+                f"max {w.max():.3f} | cpu p50 {np.percentile(c, 50):.3f} p99 {np.percentile(c, 99):.3f} "
+                f"max {c.max():.3f}")
+
     for path in paths:
         ticks, params, cfg, outcome = record(path, args.duration)
-        times = replay(ticks, params, cfg, args.repeat) * 1e3
-        allt.append(times)
-        print(f"{Path(path).name}: {len(ticks)} updates ({outcome}); time per update [ms]: "
-              f"p50 {np.percentile(times, 50):.3f}  p99 {np.percentile(times, 99):.3f}  max {times.max():.3f}")
-    t = np.concatenate(allt)
-    print(f"all: {len(t)} updates; time per update [ms]: p50 {np.percentile(t, 50):.3f}  "
-          f"p99 {np.percentile(t, 99):.3f}  max {t.max():.3f}  (target p99 <= 2 ms)")
+        n_pts = int(np.mean([len(tk[3]) for tk in ticks]))
+        wall, cpu = replay(ticks, params, cfg, args.repeat)
+        allw.append(wall * 1e3)
+        allc.append(cpu * 1e3)
+        print(line(f"{Path(path).name} ({len(ticks)} updates, {outcome}, {n_pts} returns/scan on average)",
+                   allw[-1], allc[-1]))
+    print(line(f"all ({sum(len(w) for w in allw)} updates)", np.concatenate(allw), np.concatenate(allc))
+          + "  (target p99 <= 2 ms)")
     return 0
 
 

@@ -184,7 +184,7 @@ class BugPlannerConfig:
     curvature_margin: float = 0.95
     curvature_ramp: float | None = None
     heading_length: float = 0.5
-    fan_size: int = 11
+    fan_size: int = 7
     follow_distance: float | None = None
     revisit_radius: float = 2.0
     progress_eps: float = 0.5
@@ -342,15 +342,16 @@ def _disc_layout(p: VehicleParams, footprint: bool) -> tuple[NDArray[np.float64]
     """Offsets of covering discs along each body's axis and their common radius.
 
     Each rectangle (half length l, half width w) is covered by n discs centred at
-    ``(-l + (2i+1) l/n)``, radius ``sqrt((l/n)^2 + w^2)``, n = ceil(1.5 l / w): the discs
-    contain the rectangle and stick out at most ~0.12 w beyond its sides.
+    ``(-l + (2i+1) l/n)``, radius ``sqrt((l/n)^2 + w^2)``, n = ceil(l / w): the discs
+    contain the rectangle and stick out at most ~0.22 w beyond its sides (6 cm for the
+    Paper D vehicle; the screen is conservative by that much, the exact check is not).
     """
     hw = 0.5 * p.width
     if not footprint:
         return np.array([0.0]), np.zeros(0), hw
 
     def offs(length: float) -> tuple[NDArray[np.float64], float]:
-        n = max(1, int(math.ceil(1.5 * length / hw)))
+        n = max(1, int(math.ceil(length / hw)))
         c = -length + (2.0 * np.arange(n) + 1.0) * length / n
         return c, math.hypot(length / n, hw)
 
@@ -994,6 +995,8 @@ class BugPlanner:
         avoided = -1
         goal_at = -1
         straight = self._goal_straight
+        if tree is not None and not tree.query_ball_point((x, y), n * ds + dmin, return_length=True):
+            tree = None  # nothing within reach of step 3 over the whole horizon
         for i in range(n):
             theta_g = math.atan2(gy - y, gx - x)
             beta = _wrap(theta_g - th)

@@ -19,7 +19,8 @@ Choices:
   ``cluster_radius`` neighbour graph). It is incremental: each batch of new cells is linked
   to the existing cells near it with a :class:`scipy.spatial.cKDTree` pair query, the
   components of that local graph (``scipy.sparse.csgraph.connected_components``, with one
-  extra node per existing cluster so that clusters already known stay whole) give the new
+  extra node per existing cluster so that clusters already known stay whole; a plain
+  union-find for small batches) give the new
   labels, and clusters joined by the batch are merged in a small union-find over labels.
   The result equals a from-scratch single-linkage clustering of all cells (tested).
 * **Spatial queries** go through coarse buckets of ``bucket_size`` metres, so the cost of
@@ -38,6 +39,30 @@ from scipy.spatial import cKDTree
 from .errors import PlannerError
 
 __all__ = ["ObstacleMap"]
+
+
+def _small_components(n: int, rows: list[int], cols: list[int]) -> NDArray[np.int64]:
+    """Connected-component label (smallest member) of each node of a small graph.
+
+    A plain union-find: for the few edges of a typical scan batch it is much cheaper than
+    building a sparse matrix for scipy's ``connected_components`` (used for large batches).
+    """
+    parent = list(range(n))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a, b in zip(rows, cols):
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            if ra < rb:
+                parent[rb] = ra
+            else:
+                parent[ra] = rb
+    return np.array([find(i) for i in range(n)], dtype=np.int64)
 
 
 class ObstacleMap:
@@ -147,10 +172,14 @@ class ObstacleMap:
         self._pts[new_idx] = p[first[fresh]]
         self._n += n_new
         b = np.floor(self._pts[new_idx] / self.bucket_size).astype(np.int64)
-        bk, inv = np.unique(b, axis=0, return_inverse=True)
-        for j, (bx, by) in enumerate(bk.tolist()):
+        bkey = (b[:, 0] << 32) + (b[:, 1] + (1 << 31))
+        order = np.argsort(bkey, kind="stable")
+        sk = bkey[order]
+        cuts = np.flatnonzero(np.diff(sk)) + 1
+        for grp in np.split(order, cuts):
+            bx, by = int(b[grp[0], 0]), int(b[grp[0], 1])
             key = (bx, by)
-            self._buckets.setdefault(key, []).extend(new_idx[inv.reshape(-1) == j].tolist())
+            self._buckets.setdefault(key, []).extend(new_idx[grp].tolist())
             self._bucket_arrays.pop(key, None)
         self._cluster(new_idx)
         return n_new
@@ -182,9 +211,11 @@ class ObstacleMap:
         rr = np.concatenate(rows)
         cc = np.concatenate(cols)
         size = n + len(uniq)
-        if len(rr):
+        if len(rr) > 256:
             g = coo_matrix((np.ones(len(rr)), (rr, cc)), shape=(size, size))
             _, comp = connected_components(g, directed=False)
+        elif len(rr):
+            comp = _small_components(size, rr.tolist(), cc.tolist())
         else:
             comp = np.arange(size)
         self._roots = None

@@ -209,3 +209,60 @@ def test_missing_scenario_parameter_is_a_clear_error(ros) -> None:
         ConverterNode()
     with pytest.raises(ArtvehError):
         PlannerNode()
+
+
+def scan_msg(ns: int, ranges) -> LaserScan:
+    m = LaserScan()
+    set_stamp(m.header.stamp, ns)
+    m.header.frame_id = "front_body"
+    m.angle_min = -math.pi
+    m.angle_increment = 2 * math.pi / len(ranges)
+    m.angle_max = m.angle_min + m.angle_increment * (len(ranges) - 1)
+    m.range_min, m.range_max = 0.05, 3.0
+    m.ranges = [float(r) for r in ranges]
+    return m
+
+
+def test_navigation_mode_planner_and_converter_answer_each_tick(ros, tmp_path) -> None:
+    scen = write_scenario(tmp_path, goal={"x": 30.0, "y": 0.0},
+                          initial={"x": 0.0, "y": 0.0, "heading": 0.0})
+    planner = PlannerNode(parameter_overrides=[Parameter("scenario_file", value=scen)])
+    conv = ConverterNode(parameter_overrides=[Parameter("scenario_file", value=scen),
+                                              Parameter("path_per_tick", value=True)])
+    h = Harness([planner, conv])
+    paths: list[Path] = []
+    h.node.create_subscription(Path, "/planner/path", paths.append, STATE_QOS)
+    try:
+        h.wait_matched(h.pub_odom, 2)
+        h.wait_matched(h.pub_scan)
+        ranges = [math.inf] * 360
+        ranges[180] = 2.5          # one return straight ahead (beam 180 = heading)
+        ranges[10] = math.nan      # an invalid beam: no point, not a rejected message
+        for k in range(3):
+            ns = k * TS_NS
+            h.joint(ns, 0.0)
+            h.pub_scan.publish(scan_msg(ns, ranges))
+            h.odom(ns, 0.2 * k, 0.0, 0.0)
+            assert h.spin_until(lambda: len(h.errors) > k), f"tick {k} not answered"
+        stamps = [p.header.stamp.nanosec for p in paths]
+        assert stamps[:3] == [0, TS_NS, 2 * TS_NS]
+        assert [e.header.stamp.nanosec for e in h.errors[:3]] == stamps[:3]
+        st = [s for s in h.status if s.header.stamp.nanosec == 2 * TS_NS][-1]
+        vals = values(st)
+        assert vals["mode"] in ("driving", "avoiding") and vals["source"] == "navigation"
+        assert float(vals["obstacle_points"]) >= 1
+        assert float(vals["distance_to_goal"]) == pytest.approx(29.6, abs=1e-6)
+        assert planner.rejected == 0
+        # The path starts at P1 of the tick it answers; the converter sees no error there.
+        first = paths[2].poses[0].pose.position
+        assert (first.x, first.y) == pytest.approx((0.4, 0.0))
+        assert abs(h.errors[2].vector.x) < 1e-6
+        # A re-sent tick is answered again from the cache.
+        n_paths = len(paths)
+        h.odom(2 * TS_NS, 0.4, 0.0, 0.0)
+        assert h.spin_until(lambda: len(paths) > n_paths)
+        assert paths[-1].header.stamp.nanosec == 2 * TS_NS
+    finally:
+        h.close()
+        planner.destroy_node()
+        conv.destroy_node()

@@ -84,7 +84,7 @@ def test_covering_discs_contain_the_body_rectangles() -> None:
         local = np.column_stack([rng.uniform(-half, half, 2000), rng.uniform(-0.29, 0.29, 2000)])
         d = np.min(np.hypot(local[:, None, 0] - offsets[None, :], local[:, None, 1]), axis=1)
         assert np.all(d <= rad + 1e-12)
-    assert rad - 0.5 * PD.width < 0.05  # the screen over-approximates the sides by < 5 cm
+    assert rad - 0.5 * PD.width < 0.07  # the screen over-approximates the sides by < 7 cm
 
 
 # ----------------------------------------------------------------------------- smoothing
