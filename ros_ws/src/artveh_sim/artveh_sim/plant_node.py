@@ -16,6 +16,8 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -70,7 +72,9 @@ class PlantNode(Node):
         self.stopped = False
         self.pub_markers.publish(world_markers(self.scenario))
         period = self.scenario.control_period if self.realtime else 0.05
-        self.timer = self.create_timer(period, self._on_timer)
+        # The plant is the source of sim time: its own timer must run on the wall clock, even
+        # when someone starts it with use_sim_time:=true.
+        self.timer = self.create_timer(period, self._on_timer, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f"plant ready: scenario '{self.scenario.name}', {'realtime' if self.realtime else 'lockstep'}, "
             f"Ts={self.scenario.control_period}s, {self.sim.substeps} sub-steps")

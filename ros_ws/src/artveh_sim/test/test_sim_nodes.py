@@ -72,7 +72,9 @@ def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_pat
     path = _scenario(tmp_path)
     plant = PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=path),
                                                          Parameter("min_subscribers", value=2),
-                                                         Parameter("resend_timeout", value=0.3)])
+                                                         Parameter("resend_timeout", value=0.3),
+                                                         # the clock source must not wait for its own clock
+                                                         Parameter("use_sim_time", value=True)])
     sensor = RangeSensorNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=path)])
     probe = Probe(ros)
     ex = SingleThreadedExecutor(context=ros)
