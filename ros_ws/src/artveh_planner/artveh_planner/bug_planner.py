@@ -17,7 +17,7 @@ Paper D, steps 1-4 (what is implemented, and how the text was read)
    Euler step replaced by its exact solution). Steering toward the goal:
    ``theta_g = atan2(Yg - Y, Xg - X)``, ``beta = wrap(theta_g - theta_k)`` and the
    curvature asked for is ``beta / heading_length`` (the "gamma produced from beta" of the
-   paper, as a proportional heading law), bounded by the articulation limit (with
+   paper, as a heading law that saturates for |beta| > ~0.2 rad), bounded by the articulation limit (with
    ``curvature_margin``) and by a curvature ramp (``curvature_ramp`` metres from 0 to the
    limit, standing for the finite articulation rate). When the goal lies inside the
    turning circle on its side the steps go straight (a constant-speed vehicle that turned
@@ -36,13 +36,13 @@ Paper D, steps 1-4 (what is implemented, and how the text was read)
 4. *Goal*: when a waypoint is within ``goal_tolerance`` of the goal the horizon ends there;
    when P1 itself is, the mode is ``goal_reached`` and planning stops (the last path is
    kept; the run's orchestrator stops the vehicle, whose speed is exogenous).
-*Smoothing* (eq 9): the waypoints are the control points of piecewise Bezier curves
-(:mod:`artveh_model.bezier`) of ``bezier_points`` control points each: consecutive
-windows of ``bezier_points - 2`` interior waypoints, joined at the midpoints of the
-waypoint legs between windows, so the smoothed path is tangent-continuous (G1) at the
-joins, starts at P1 along the vehicle heading and ends at the last waypoint; more control
-points cut corners more (Paper D Fig 6). With ``bezier_points = 2`` the path is the
-waypoint polyline.
+*Smoothing* (eq 9), see :func:`smooth_waypoints`: the waypoints are the control polygon
+of the clamped uniform B-spline of degree ``bezier_points - 1``, whose pieces are Bezier
+curves of eq 9 with ``bezier_points`` control points (evaluated with
+:mod:`artveh_model.bezier`'s basis). The path starts at P1 along the vehicle heading,
+ends at the last waypoint, is curvature-continuous from 4 points on and is exactly the
+single Bezier curve of eq 9 when there are as many control points as waypoints; more
+control points cut corners more (Paper D Fig 6). ``bezier_points = 2``: the polyline.
 
 Beyond the thesis
 -----------------
@@ -58,17 +58,23 @@ Beyond the thesis
     (point-to-rectangle distances, equal to shapely's ``distance`` to ``body_polygons``)
     every ``check_spacing`` metres. Both require ``footprint_clearance`` to every sensed
     point (or, when the vehicle is already closer, no state closer than it is now).
-    Candidates: the Paper D rollout first; when its footprint is not clear, a fan of
+    Candidates: the Paper D rollout first; when its footprint is not clear, or there is no
+    room to turn at its end (*escape circle*: a vehicle that cannot stop must keep a free
+    full turn at the planning curvature, either way, at the end of its horizon; checked on
+    the sensed points, unknown space free; see :meth:`BugPlanner._escape_check`), a fan of
     ``fan_size`` constant-curvature rollouts, scored by heading to the goal and by the side
     committed to the obstacle (chosen once per obstacle from the angular extent of its
-    cluster, Paper D's clustering); when none is clear, the one that stays clear longest.
+    cluster, Paper D's clustering). Preference: clear with an escape circle, then the Paper
+    D rollout if clear (in a corridor narrower than a turn nothing has an escape circle),
+    then any clear candidate, then the one that stays clear longest.
 (2) *No endless loops.* A *hit point* is recorded where the Paper D rollout first becomes
     blocked. Returning within ``revisit_radius`` of an earlier hit point without being
     closer to the goal, or travelling ``stall_distance`` without getting closer to the goal
     than before, switches to *boundary following* (Bug1/TangentBug style): the vehicle keeps
     the obstacle on the committed side at ``follow_distance`` (heading law on the sensed
-    point nearest to a point half a turning radius ahead of P1, so that concave corners are
-    turned early; then the same footprint-checked candidates). It leaves the boundary
+    point nearest to a point one turning radius ahead of P1, so that a wall ahead takes over
+    from the wall alongside as soon as it is sensed; approach angle ``atan(error / R)``;
+    then the same footprint-checked candidates and preferences). It leaves the boundary
     (TangentBug's rule) when the free straight distance toward the goal would bring it
     closer than the closest it has been while following, and the Paper D rollout is clear.
     Coming back to where following began (within ``revisit_radius``, heading within 90 deg,
@@ -77,10 +83,17 @@ Beyond the thesis
     all. Then planning stops and the last path is kept.
 (3) *Curvature limit.* Every smoothed path is checked against the articulation limit's
     curvature ``sin(gmax) / (l1 cos(gmax) + l2)`` (``VehicleParams.max_curvature``) with
-    the analytic Bezier curvature before it is published; if it (or the footprint check)
-    fails, the path falls back to 3-point windows, then to the exact arcs of the waypoints
-    (whose curvature is at most ``curvature_margin`` times the limit by construction).
-    What was published is reported (``curvature_ok``, ``footprint_ok``).
+    the analytic Bezier curvature of its samples (0.1 m apart) before it is published; if
+    it (or the footprint check) fails, the path falls back to the exact arcs of the
+    waypoints (whose curvature is at most ``curvature_margin`` times the limit by
+    construction; the clamped spline overshoots the waypoints' curvature by up to ~12 %
+    near its ends, so this happens in turns at the limit). What was published is reported
+    (``smoothing``, ``curvature_ok``, ``footprint_ok``).
+
+Known limit: the Paper D vehicle (turning radius 2.24 m, constant speed, no reverse)
+needs about 2.8 m to turn away from a wall first sensed straight ahead and the sensor
+reaches 3 m, so an unseen concave corner approached at an angle (a narrow square dead end)
+can leave no collision-free option; ``test_narrow_square_u_trap_known_limit`` records it.
 
 Replanning happens every ``update_period`` (T); between updates the last plan is returned
 (the node publishes it for every tick), unless new sensed points make it collide, which

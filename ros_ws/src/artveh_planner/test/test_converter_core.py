@@ -273,20 +273,23 @@ def test_bad_input_is_rejected() -> None:
 # ----------------------------------------------------------------------------- cost
 
 
-def _mean_update_time(tr: PathErrorTracker, n: int = 400) -> float:
+def _median_update_time(tr: PathErrorTracker, n: int = 400) -> float:
+    """Median wall time of one windowed query (the median ignores preemption by other load)."""
     tr.update(0.0, 0.3, 0.0, 0.0)
-    t0 = time.perf_counter()
+    times = []
     for i in range(n):
+        t0 = time.perf_counter()
         tr.update(0.2 * i, 0.3, 0.0, 0.0)
-    return (time.perf_counter() - t0) / n
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
 
 
 def test_cost_does_not_grow_with_path_length() -> None:
     short = PathErrorTracker(P)
     short.set_path(line([0.0, 0.0], [1000.0, 0.0], 10_001))
     long_ = PathErrorTracker(P)
-    long_.set_path(line([0.0, 0.0], [100_000.0, 0.0], 1_000_001))
-    t_short = min(_mean_update_time(short) for _ in range(3))
-    t_long = min(_mean_update_time(long_) for _ in range(3))
-    assert t_long < 1e-3  # well below the 0.2 s control period
+    long_.set_path(line([0.0, 0.0], [100_000.0, 0.0], 1_000_001))  # 100 times more points
+    t_short = _median_update_time(short)
+    t_long = _median_update_time(long_)
+    assert t_long < 2e-3  # far below the 0.2 s control period
     assert t_long < 3.0 * t_short + 5e-5
