@@ -86,10 +86,11 @@ class MpcWeights:
         r: R on the input change ``du = gamma_dot_n - gamma_dot_{n-1}`` [s^2/rad^2].
         n: N on the input ``gamma_dot`` (set-point 0) [s^2/rad^2].
         slack_linear: Linear penalty on the soft-bound slack [1/m] (exact-penalty part).
-        slack_quadratic: Quadratic penalty on the slack [1/m^2]. The defaults (100, 100)
+        slack_quadratic: Quadratic penalty on the slack [1/m^2]. The defaults (300, 300)
             dominate the e_d cost near the bound (q_d = 10 per step) yet keep ADMM well
-            conditioned when the slack is active: (1e3, 1e4) needed 2-4x the iterations on
-            states beyond the bound and more max-iteration failures (bench_mpc.py, wide).
+            conditioned when the slack is active: over the 12 Paper C controllers and
+            states beyond the bound, (1e3, 1e4) needed 2.4x the mean iterations and
+            failed at max_iter 11x as often (45 vs 4 of 9600).
 
     Raises:
         MpcConfigError: On a negative or non-finite weight, or ``r = n = 0`` (the QP would
@@ -99,8 +100,8 @@ class MpcWeights:
     q: tuple[float, float, float] = (1.0, 1.0, 1.0)
     r: float = 1.0
     n: float = 0.1
-    slack_linear: float = 100.0
-    slack_quadratic: float = 100.0
+    slack_linear: float = 300.0
+    slack_quadratic: float = 300.0
 
     def __post_init__(self) -> None:
         if len(self.q) != 3:
