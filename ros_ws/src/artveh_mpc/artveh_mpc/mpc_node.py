@@ -25,7 +25,7 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   matching, so the tick is answered — with the fallback chain's safe command
   (``artveh_mpc.fallback``) instead of a solve — and the lockstep never stalls on it.
 
-Parameters (read once, read-only): ``scenario_file`` (vehicle, control_period, controller
+Parameters (read once, read-only, with descriptions): ``scenario_file`` (vehicle, control_period, controller
 settings) and ``mode_override`` ('' | 'switching' | 'single' | 'single:N' | 'open_loop').
 """
 from __future__ import annotations
@@ -33,15 +33,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
@@ -49,19 +45,14 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.node_runtime import STATE_QOS, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
 from .fallback import FallbackLevel
 from .messages import JOINT_NAME, joint_gamma, odom_pose, parse_mode_override, vector3
 
-STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 _REJECTED = None  # sync placeholder: the message of that stamp was rejected
 _NAN3 = (math.nan, math.nan, math.nan)
-
-
-def _param(node: Node, name: str, default, description: str):
-    return node.declare_parameter(
-        name, default, ParameterDescriptor(description=description, read_only=True)).value
 
 
 def _kv(key: str, value) -> KeyValue:
@@ -73,9 +64,9 @@ class MpcNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("mpc", **kwargs)
-        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle, control_period, controller).")
-        override = _param(self, "mode_override", "",
-                          "Override of controller.type: '', 'switching', 'single', 'single:N' or 'open_loop'.")
+        path = declare(self, "scenario_file", "", "Scenario YAML (vehicle, control_period, controller).")
+        override = declare(self, "mode_override", "",
+                           "Override of controller.type: '', 'switching', 'single', 'single:N' or 'open_loop'.")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         try:
@@ -272,21 +263,14 @@ class MpcNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    """Entry point of ``ros2 run artveh_mpc mpc``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = MpcNode()
-        rclpy.spin(node)
-    except ArtvehError as exc:
-        print(f"mpc: {exc}", flush=True)
-        raise SystemExit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Entry point of ``ros2 run artveh_mpc mpc``.
+
+    The shared runtime (``artveh_ros.node_runtime.run_node``, the talker.py pattern):
+    rclpy.init, spin, KeyboardInterrupt / ExternalShutdownException end quietly, a
+    configuration error is one line on stderr with exit code 2, then destroy_node and
+    try_shutdown.
+    """
+    run_node("mpc", MpcNode, args)
 
 
 if __name__ == "__main__":
