@@ -660,7 +660,8 @@ class PlanResult:
         behaviour: ``motion_to_goal``, ``boundary_following`` or ``stopped``.
         distance_to_goal: |P1 - goal| [m].
         replanned: A new plan was made at this tick.
-        min_clearance: Smallest footprint clearance along the published path [m].
+        min_clearance: Smallest footprint clearance along the published path [m]: exact
+            where it is below ``footprint_clearance``, else a lower bound (covering discs).
         max_curvature: Largest |curvature| of the published path [1/m].
         curvature_limit: sin(gmax)/(l1 cos gmax + l2) [1/m].
         curvature_ok: max_curvature <= curvature_limit.
@@ -1063,11 +1064,9 @@ class BugPlanner:
         targets = np.linspace(-self.kappa_plan, self.kappa_plan, int(cfg.fan_size) | 1)
         c = len(targets)
         dk = self.kappa_limit / self._ramp_len * ds
-        kap = np.empty((c, n))
-        kp = np.full(c, min(max(k0, -self.kappa_plan), self.kappa_plan))
-        for i in range(n):
-            kp = np.clip(targets, kp - dk, kp + dk)
-            kap[:, i] = kp
+        k_start = min(max(k0, -self.kappa_plan), self.kappa_plan)
+        reach = dk * np.arange(1, n + 1)  # ramp: |kappa_i - kappa_0| <= (i+1) dk
+        kap = np.clip(targets[:, None], k_start - reach[None, :], k_start + reach[None, :])
         dth = kap * ds
         thv = th + np.concatenate([np.zeros((c, 1)), np.cumsum(dth, axis=1)], axis=1)
         chord = ds * np.sinc(dth / (2.0 * math.pi))
@@ -1075,15 +1074,10 @@ class BugPlanner:
         xv = x + np.concatenate([np.zeros((c, 1)), np.cumsum(chord * np.cos(mid), axis=1)], axis=1)
         yv = y + np.concatenate([np.zeros((c, 1)), np.cumsum(chord * np.sin(mid), axis=1)], axis=1)
         gv = predict_articulation(kap, ds, np.full(c, g), self.params)
-        out = []
-        for j in range(c):
-            r = Rollout(kappa=kap[j], x=xv[j], y=yv[j], th=thv[j], g=gv[j], kind="fan", target=float(targets[j]))
-            dgo = np.hypot(cfg.goal_x - xv[j], cfg.goal_y - yv[j])
-            hit = np.flatnonzero(dgo <= cfg.goal_tolerance)
-            if len(hit):
-                r.goal_at = int(hit[0])
-            out.append(r)
-        return out
+        near_goal = np.hypot(cfg.goal_x - xv, cfg.goal_y - yv) <= cfg.goal_tolerance
+        first = np.where(near_goal.any(axis=1), np.argmax(near_goal, axis=1), -1)
+        return [Rollout(kappa=kap[j], x=xv[j], y=yv[j], th=thv[j], g=gv[j], kind="fan",
+                        target=float(targets[j]), goal_at=int(first[j])) for j in range(c)]
 
     def _rollout_follow(self, x: float, y: float, th: float, g: float, k0: float, ds: float,
                         n: int, pts: NDArray[np.float64]) -> Rollout:
@@ -1169,8 +1163,9 @@ class BugPlanner:
 
         The disc distance (a lower bound: the discs contain the rectangles) decides which
         states need the exact point-to-rectangle distance: those whose bound is below
-        ``need + 0.25`` m (more than the discs can overestimate the rectangles by); the
-        exact distance uses only the points within the footprint's reach of those states.
+        ``need``; the exact distance uses only the points within the footprint's reach of
+        those states. So the result is exact where the requirement is in question and a
+        (conservative) lower bound elsewhere.
         """
         x, y, th, g = states
         if tree is None:
@@ -1179,7 +1174,7 @@ class BugPlanner:
         cc = self._disc_centres(x, y, th, g)
         d, _ = tree.query(cc.reshape(-1, 2), k=1, distance_upper_bound=rad + max(need, 0.0) + 1.0)
         out = d.reshape(cc.shape[0], cc.shape[1]).min(axis=1) - rad
-        cand = np.flatnonzero(out < need + 0.25)
+        cand = np.flatnonzero(out < need)
         if len(cand):
             p = self.params
             reach = p.l1 + 2.0 * p.l2 + 0.5 * p.width + max(need, 0.0) + 0.3
