@@ -272,6 +272,18 @@ class _Processes:
         self.procs[spec.name] = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                                  stdin=subprocess.DEVNULL, start_new_session=True)
 
+    def cpu_seconds(self) -> dict[str, float]:
+        """CPU time (user + system) each live node has used so far [s], from /proc."""
+        ticks = os.sysconf("SC_CLK_TCK")
+        out: dict[str, float] = {}
+        for name, proc in self.procs.items():
+            try:
+                fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+                out[name] = round((int(fields[11]) + int(fields[12])) / ticks, 2)
+            except (OSError, IndexError, ValueError):
+                pass
+        return out
+
     def dead(self) -> list[tuple[str, int]]:
         return [(n, p.returncode) for n, p in self.procs.items() if p.poll() is not None]
 
@@ -440,6 +452,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         failure = str(exc)
     finally:
         wall_run = time.monotonic() - run_start
+        cpu = procs.cpu_seconds()
         others = [n.name for n in nodes if n.name != "recorder"]
         codes = procs.stop(others)
         codes.update(procs.stop(["recorder"], grace=15.0))
@@ -477,6 +490,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         "mpc_fallback_ticks": p.mpc_fallbacks,
         "messages": counts,
         "node_exit_codes": codes,
+        "node_cpu_seconds": cpu,
         "domain_id": lease.domain_id,
     }
     if bad_exits and failure is None:

@@ -37,7 +37,6 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
@@ -45,7 +44,7 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import ArtvehNode, STATE_QOS, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
 from .fallback import FallbackLevel
@@ -59,7 +58,7 @@ def _kv(key: str, value) -> KeyValue:
     return KeyValue(key=key, value=str(value))
 
 
-class MpcNode(Node):
+class MpcNode(ArtvehNode):
     """Publishes the articulation-rate command for each tick."""
 
     def __init__(self, **kwargs) -> None:

@@ -14,6 +14,7 @@ from typing import Any, Callable
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -27,6 +28,25 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=R
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 EXIT_INVALID = 2
+
+
+class ArtvehNode(Node):
+    """A Node whose publishers and subscriptions carry no default QoS-event handlers.
+
+    rclpy gives every endpoint handlers that only log incompatible-QoS and -type events; the
+    executor re-adds each of them to its wait set on every spin, which here doubles the CPU
+    cost of a message (``scripts/bench_executor.py``). artveh's endpoints all use the QoS of
+    the protocol, so its nodes leave them out. Pass ``event_callbacks`` explicitly to get
+    event handlers on a particular endpoint.
+    """
+
+    def create_publisher(self, *args: Any, **kwargs: Any):  # type: ignore[override]
+        kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))
+        return super().create_publisher(*args, **kwargs)
+
+    def create_subscription(self, *args: Any, **kwargs: Any):  # type: ignore[override]
+        kwargs.setdefault("event_callbacks", SubscriptionEventCallbacks(use_default_callbacks=False))
+        return super().create_subscription(*args, **kwargs)
 
 
 def declare(node: Node, name: str, default: Any, description: str, read_only: bool = True) -> Any:

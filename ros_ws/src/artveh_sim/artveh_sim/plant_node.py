@@ -18,7 +18,6 @@ from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Empty
@@ -27,11 +26,11 @@ from visualization_msgs.msg import MarkerArray
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import ArtvehNode, LATCHED_QOS, STATE_QOS, declare, run_node
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.world_markers import world_markers
 
-class PlantNode(Node):
+class PlantNode(ArtvehNode):
     """Publishes the simulated vehicle's state and applies the articulation-rate command."""
 
     def __init__(self, **node_kwargs) -> None:

@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, stamp_to_ns, yaw_of
-from artveh_ros.node_runtime import STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import ArtvehNode, STATE_QOS, declare, run_node
 from artveh_sim.ray_cast import RangeSensor
 
 
-class RangeSensorNode(Node):
+class RangeSensorNode(ArtvehNode):
     """Publishes /scan for every odometry message."""
 
     def __init__(self, **node_kwargs) -> None:

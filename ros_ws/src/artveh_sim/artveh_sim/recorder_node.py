@@ -59,7 +59,8 @@ import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
+
+from artveh_ros.node_runtime import ArtvehNode
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -135,7 +136,7 @@ def _msg_class(msgtype: str) -> type:
         raise RecorderError(f"message type {msgtype} is not installed") from None
 
 
-class Recorder(Node):
+class Recorder(ArtvehNode):
     """Records topics raw into a rosbag2/MCAP bag; see the module docstring."""
 
     def __init__(self, **kwargs: Any) -> None:
