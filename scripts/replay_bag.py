@@ -37,8 +37,9 @@ def _qos_for(connection):
     if not offered:
         return QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     q = offered[0]
-    reliability = ReliabilityPolicy.BEST_EFFORT if int(q.reliability) == 2 else ReliabilityPolicy.RELIABLE
-    durability = DurabilityPolicy.TRANSIENT_LOCAL if int(q.durability) == 1 else DurabilityPolicy.VOLATILE
+    # rosbags' enums carry rmw's numbers (reliability 2 = best effort, durability 1 = transient local).
+    reliability = ReliabilityPolicy.BEST_EFFORT if q.reliability.value == 2 else ReliabilityPolicy.RELIABLE
+    durability = DurabilityPolicy.TRANSIENT_LOCAL if q.durability.value == 1 else DurabilityPolicy.VOLATILE
     depth = int(q.depth) if int(q.depth) > 0 else 100
     # Keep more than the recorder's publishers did: a fast replay must not drop its own queue.
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(depth, 100),
