@@ -22,48 +22,35 @@ planner re-publishes its plan between updates) keeps the windowed match.
 """
 from __future__ import annotations
 
-import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 
 from .converter_core import PathErrorTracker, TrackerConfig
 from .messages import joint_articulation, odom_state, path_points
 
-STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
 _KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 
 
-def _param(node: Node, name: str, default, description: str, read_only: bool = True):
-    return node.declare_parameter(
-        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
-
-
-class ConverterNode(Node):
+class ConverterNode(ArtvehNode):
     """Publishes [e_d, e_h, e_c] of the front body against the planner's path."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("converter", **kwargs)
-        path = _param(self, "scenario_file", "", "Scenario YAML (vehicle geometry).")
-        self.path_per_tick = bool(_param(
+        path = declare(self, "scenario_file", "", "Scenario YAML (vehicle geometry).")
+        self.path_per_tick = bool(declare(
             self, "path_per_tick", False,
             "Navigation mode: wait for /planner/path stamped t_k for every tick (else the "
             "latched reference path is used)."))
-        behind = _param(self, "window_behind", 2.0, "Nearest-point search window behind the last match [m].")
-        ahead = _param(self, "window_ahead", 6.0, "Nearest-point search window ahead of the last match [m].")
-        baseline = _param(self, "curvature_baseline", 0.5, "Path curvature stencil half length [m].")
+        behind = declare(self, "window_behind", 2.0, "Nearest-point search window behind the last match [m].")
+        ahead = declare(self, "window_ahead", 6.0, "Nearest-point search window ahead of the last match [m].")
+        baseline = declare(self, "curvature_baseline", 0.5, "Path curvature stencil half length [m].")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         scenario = load_scenario(path)
@@ -152,20 +139,7 @@ class ConverterNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_planner converter``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ConverterNode()
-        rclpy.spin(node)
-    except ArtvehError as exc:
-        print(f"converter: {exc}", flush=True)
-        raise SystemExit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node("converter", ConverterNode, args)
 
 
 if __name__ == "__main__":

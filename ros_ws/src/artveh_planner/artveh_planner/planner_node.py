@@ -31,34 +31,20 @@ from __future__ import annotations
 
 import math
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, LaserScan
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 
 from .bug_planner import BugPlanner, config_from_scenario
 from .converter_core import PathErrorTracker
 from .messages import joint_articulation, odom_state, scan_points_map
-
-STATE_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def _param(node: Node, name: str, default, description: str, read_only: bool = True):
-    return node.declare_parameter(
-        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
-
 
 def _fmt(v) -> str:
     if isinstance(v, bool):
@@ -86,13 +72,13 @@ def make_path_msg(points, stamp, frame_id: str = "map") -> Path:
     return msg
 
 
-class PlannerNode(Node):
+class PlannerNode(ArtvehNode):
     """Publishes the path to follow and the planner's status."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("planner", **kwargs)
-        path = _param(self, "scenario_file", "", "Scenario YAML (reference or goal, planner settings).")
-        spacing = float(_param(self, "path_spacing", 0.1,
+        path = declare(self, "scenario_file", "", "Scenario YAML (reference or goal, planner settings).")
+        spacing = float(declare(self, "path_spacing", 0.1,
                                "Reference mode: largest distance between published path points [m]."))
         if not path:
             raise ArtvehError("parameter scenario_file is required")
@@ -202,20 +188,7 @@ class PlannerNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_planner planner``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlannerNode()
-        rclpy.spin(node)
-    except ArtvehError as exc:
-        print(f"planner: {exc}", flush=True)
-        raise SystemExit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node("planner", PlannerNode, args)
 
 
 if __name__ == "__main__":
