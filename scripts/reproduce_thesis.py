@@ -253,11 +253,8 @@ def main(argv: "list[str] | None" = None) -> int:
         result.metrics_json.write_text(json.dumps(doc, indent=2) + "\n")
     except (OSError, ValueError):
         pass
-    agree = sum(v.agree is True for v in result.verdicts)
-    dis = sum(v.agree is False for v in result.verdicts)
-    nj = sum(v.agree is None for v in result.verdicts)
-    say(f"[reproduce] report: {result.index_html} ({len(result.figures)} figures); verdicts: {agree} agree, "
-        f"{dis} disagree, {nj} not judged")
+    say(f"[reproduce] report: {result.index_html} ({len(result.figures)} figures); "
+        f"{thesis_report.tally(result.verdicts)}")
     for v in result.verdicts:
         say(f"  [{v.label:>10s}] Paper {v.paper} {v.experiment}")
     say(f"[reproduce] total wall time {_fmt_time(t_total)} (runs {_fmt_time(t_runs)}, report "

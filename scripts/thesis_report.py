@@ -66,6 +66,7 @@ __all__ = [
     "RunRecord",
     "Verdict",
     "build_report",
+    "tally",
     "load_record",
     "paper_of",
     "per_fig8_data",
@@ -329,15 +330,32 @@ class Verdict:
     agree: bool | None
     sentence: str
     numbers: dict[str, Any] = field(default_factory=dict)
+    beyond: bool = False
 
     @property
     def label(self) -> str:
+        if self.beyond:
+            return {True: "beyond thesis: passed", False: "beyond thesis: failed",
+                    None: "beyond thesis: not judged"}[self.agree]
         return {True: "agree", False: "disagree", None: "not judged"}[self.agree]
 
     def to_dict(self) -> dict[str, Any]:
         return {"paper": self.paper, "experiment": self.experiment, "claim": self.claim,
-                "criterion": self.criterion, "agree": self.agree, "verdict": self.label,
+                "criterion": self.criterion, "agree": None if self.beyond else self.agree,
+                "passed": self.agree if self.beyond else None, "verdict": self.label,
                 "sentence": self.sentence, "numbers": _jsonable(self.numbers)}
+
+
+def tally(verdicts: Sequence[Verdict]) -> str:
+    """'N verdicts: a agree, d disagree, n not judged' (+ the beyond-the-thesis checks)."""
+    th = [v for v in verdicts if not v.beyond]
+    bt = [v for v in verdicts if v.beyond]
+    text = (f"{len(th)} verdicts on the thesis: {sum(v.agree is True for v in th)} agree, "
+            f"{sum(v.agree is False for v in th)} disagree, {sum(v.agree is None for v in th)} not judged")
+    if bt:
+        text += (f"; {len(bt)} beyond-the-thesis checks: {sum(v.agree is True for v in bt)} passed, "
+                 f"{sum(v.agree is False for v in bt)} failed, {sum(v.agree is None for v in bt)} not judged")
+    return text
 
 
 def _f(x: float | None, nd: int = 3, unit: str = "") -> str:
@@ -771,12 +789,12 @@ def verdict_navigation(label: str, recs: Sequence[RunRecord], beyond: bool = Fal
         parts.append(f"{r.name}: run failed ({r.failure_text(160)})")
     if not usable:
         return Verdict("D", label, claim, crit, None, f"{label} could not be judged: " + ("; ".join(parts) or
-                       "no run") + ".")
+                       "no run") + ".", beyond=beyond)
     agree: bool | None = ok_all if not bad else (False if not ok_all else None)
     if beyond:
         sentence = f"{label} (not in the thesis): " + "; ".join(parts) + "."
         return Verdict("D", label, claim, crit, None if bad else ok_all, sentence,
-                       {"runs": [r.name for r in recs]})
+                       {"runs": [r.name for r in recs]}, beyond=True)
     tail = ("we agree." if agree else ("not all runs could be judged." if agree is None else
             "we disagree where a goal was missed or a body touched an obstacle."))
     sentence = f"{label}: the thesis says the vehicle avoids every obstacle and reaches the goal; ours: " + \
@@ -1068,8 +1086,8 @@ def fig_tracking_signals(paper: str, recs: Sequence[RunRecord]) -> Figure:
         if len(r.odom):
             col[0].plot(r.odom.t, r.odom.v, color="k", lw=1.0)
         if len(r.slip):
-            col[1].plot(r.slip.t, r.slip.beta, color="tab:blue", lw=1.0, label="beta (front)")
-            col[1].plot(r.slip.t, r.slip.alpha, color="tab:orange", lw=0.8, label="alpha (rear)")
+            col[1].plot(r.slip.t, r.slip.beta, color="tab:blue", lw=2.2, alpha=0.8, label="beta (front)")
+            col[1].plot(r.slip.t, r.slip.alpha, color="tab:orange", lw=1.0, ls="--", label="alpha (rear)")
         if len(r.mode):
             col[2].step(r.mode.t, r.mode.mode, where="post", color=c, lw=1.0)
         if len(r.cmd):
@@ -1085,7 +1103,7 @@ def fig_tracking_signals(paper: str, recs: Sequence[RunRecord]) -> Figure:
         for ax in col:
             ax.grid(True, alpha=0.3)
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(loc="upper right", fontsize=7, ncol=2)
+                ax.legend(loc="best", fontsize=7, ncol=2)
     for ax, lab in zip(axs[:, 0], labels):
         ax.set_ylabel(lab)
     axs[2, 0].yaxis.get_major_locator().set_params(integer=True)
@@ -1127,8 +1145,9 @@ def fig_arena(title: str, recs: Sequence[RunRecord], legend_extra: Callable[[Run
         if len(pts):
             if len(pts) > 15000:
                 pts = pts[np.linspace(0, len(pts) - 1, 15000).astype(int)]
-            ax.plot(pts[:, 0], pts[:, 1], ".", ms=1.2, color="tab:red", alpha=0.35,
-                    label="sensed points (all runs)" if i == 0 else None)
+            ax.plot(pts[:, 0], pts[:, 1], ".", ms=1.2, color="tab:red", alpha=0.35)
+            if i == 0:
+                ax.plot([], [], ".", ms=8, color="tab:red", label="sensed points (range sensor, all runs)")
         if len(r.odom):
             rear = r.rear_positions()
             ax.plot(r.odom.x, r.odom.y, "-", color=c, lw=1.6, label=f"{rec.name}{extra}: P1")
@@ -1667,7 +1686,7 @@ class _Builder:
         self.doc.h(4, "Each run (analysis library's navigation figure)")
         from artveh_sim.analysis.figures import fig_navigation
 
-        for r in ok + [b for b in beyond if not b.failed and b.run.scenario is not None]:
+        for r in ok:
             self.safe_figure(lambda r=r: fig_navigation(r.run), f"run_{r.name}_navigation",
                              f"{r.name}: path with obstacles, sensed points, the d_min circle at the closest "
                              "approach, start and goal (artveh_sim.analysis.figures.fig_navigation); metres.")
@@ -1726,11 +1745,7 @@ class _Builder:
                 rows)
         # summary block
         head: list[tuple[Any, ...]] = [("h", 2, "Summary", "summary")]
-        agree = sum(v.agree is True for v in self.verdicts)
-        dis = sum(v.agree is False for v in self.verdicts)
-        nj = sum(v.agree is None for v in self.verdicts)
-        head.append(("p", f"{len(self.verdicts)} verdicts: {agree} agree, {dis} disagree, {nj} not judged. "
-                          f"{len(self.records)} runs, {len(failed)} failed to run.", None))
+        head.append(("p", f"{tally(self.verdicts)}. {len(self.records)} runs, {len(failed)} failed to run.", None))
         srows = [[f"Paper {v.paper}", v.experiment, v.label, v.sentence] for v in self.verdicts]
         head.append(("table", ["paper", "experiment", "verdict", "sentence"], srows))
         if failed:
