@@ -1369,6 +1369,7 @@ _TRACK_ROWS: list[Row] = [
     ("mode switches", _m("mode_switches")),
     ("samples per mode", lambda r: " ".join(f"{k}:{v}" for k, v in (r.metrics.mode_samples or {}).items()) or None),
     ("MPC solve time p99 [ms]", _m("solve_time_p99_ms")),
+    ("MPC solve CPU time p99 [ms]", _m("solve_cpu_p99_ms")),
     ("MPC fallback ticks", _m("fallback_ticks")),
     ("front path length [m]", _m("path_length_front_m")),
 ] + _COMMON_ROWS

@@ -119,6 +119,11 @@ class RunMetrics:
     solve_time_p50_ms: float | None = None
     solve_time_p99_ms: float | None = None
     solve_time_max_ms: float | None = None
+    # Thread CPU time of the solves: what the solver costs, free of preemption by the
+    # other processes of the graph on a loaded machine (wall time above includes that).
+    solve_cpu_p50_ms: float | None = None
+    solve_cpu_p99_ms: float | None = None
+    solve_cpu_max_ms: float | None = None
     solves: int | None = None
     fallback_ticks: int | None = None
     fallback_levels: dict[str, int] | None = None
@@ -451,6 +456,11 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
         m.solve_time_p50_ms = float(np.percentile(st, 50))
         m.solve_time_p99_ms = float(np.percentile(st, 99))
         m.solve_time_max_ms = float(np.max(st))
+    cpu = run.mpc.values.get("solve_cpu_ms")
+    if cpu is not None and np.isfinite(cpu).any():
+        c = cpu[np.isfinite(cpu)]
+        m.solve_cpu_p50_ms, m.solve_cpu_p99_ms = (float(np.percentile(c, q)) for q in (50, 99))
+        m.solve_cpu_max_ms = float(np.max(c))
     fb_keys = run.mpc.find(r"fallback")
     if fb_keys:
         fb = run.mpc.values[fb_keys[0]]
