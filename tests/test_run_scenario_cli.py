@@ -52,3 +52,10 @@ def test_non_empty_output_dir_is_refused(tmp_path):
 def test_negative_seed_is_refused(tmp_path):
     p = run_cli("run_scenario.py", "paper_a_scurve_slip10", "--seed", "-1", "--out", str(tmp_path / "o"), timeout=120)
     assert p.returncode == 2 and "--seed" in p.stderr
+
+
+def test_scenario_schema_doc_is_current():
+    from graph_runs import ROOT
+
+    p = run_cli("scenario_schema.py", "--check", str(ROOT / "docs" / "scenario-schema.md"), timeout=120)
+    assert p.returncode == 0, p.stderr
