@@ -16,6 +16,7 @@ Modules (only ``mpc_node`` imports rclpy):
 * ``controller``: :class:`~artveh_mpc.controller.PathController` (one tick: select, solve,
   fall back, saturate), ``OpenLoopController``, ``predict_path``, ``controller_from_config``.
 * ``closed_loop``: ROS-free closed loop on a circle (slip plant + analytic errors).
-* ``messages``: duck-typed message reading for the node.
+* ``mode_override``: the node's ``mode_override`` parameter (message reading is
+  ``artveh_model.messages``, shared by every package).
 * ``mpc_node``: the ``mpc`` executable.
 """

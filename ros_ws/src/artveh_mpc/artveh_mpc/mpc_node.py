@@ -42,13 +42,14 @@ from std_msgs.msg import Int32
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
+from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, vector3
 from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import ArtvehNode, STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
 from .fallback import FallbackLevel
-from .messages import JOINT_NAME, joint_gamma, odom_pose, parse_mode_override, vector3
+from .mode_override import parse_mode_override
 
 _REJECTED = None  # sync placeholder: the message of that stamp was rejected
 _NAN3 = (math.nan, math.nan, math.nan)
@@ -122,14 +123,14 @@ class MpcNode(ArtvehNode):
         if ns == self.answered_ns and self.cached_cmd is not None:
             self.pub_cmd.publish(self.cached_cmd)  # a re-sent tick: answer again
             return
-        pose = odom_pose(msg)
+        pose = odom_state(msg)
         if pose is None:
             self._reject("odometry with NaN/inf")
         self._add("odom", ns, pose)
 
     def _on_joint(self, msg: JointState) -> None:
         ns = stamp_to_ns(msg.header.stamp)
-        g = joint_gamma(msg)
+        g = joint_articulation(msg)
         if g is None:
             self._reject("joint state without a finite 'articulation' position")
         else:

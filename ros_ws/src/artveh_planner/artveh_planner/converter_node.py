@@ -33,7 +33,7 @@ from artveh_model.sync import StampSync
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 
 from .converter_core import PathErrorTracker, TrackerConfig
-from .messages import joint_articulation, odom_state, path_points
+from artveh_model.messages import joint_articulation, odom_state, path_points
 
 _KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 

@@ -44,7 +44,7 @@ from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare,
 
 from .bug_planner import BugPlanner, config_from_scenario
 from .converter_core import PathErrorTracker
-from .messages import joint_articulation, odom_state, scan_points_map
+from artveh_model.messages import joint_articulation, odom_state, scan_points_map
 
 def _fmt(v) -> str:
     if isinstance(v, bool):

@@ -14,7 +14,8 @@ from sensor_msgs.msg import LaserScan
 
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import all_finite, stamp_to_ns, yaw_of
+from artveh_model.messages import odom_state
+from artveh_model.stamps import stamp_to_ns
 from artveh_ros.node_runtime import ArtvehNode, STATE_QOS, declare, run_node
 from artveh_sim.ray_cast import RangeSensor
 
@@ -38,13 +39,14 @@ class RangeSensorNode(ArtvehNode):
         self.rejected = 0
 
     def _on_odom(self, odom: Odometry) -> None:
-        p, q = odom.pose.pose.position, odom.pose.pose.orientation
-        if not all_finite([p.x, p.y, q.x, q.y, q.z, q.w]):
+        pose = odom_state(odom)
+        if pose is None:
             self.rejected += 1
             self.get_logger().warn("rejected odometry with NaN/inf", throttle_duration_sec=1.0)
             return
+        x, y, theta, _v = pose
         rng = np.random.default_rng([self.seed, stamp_to_ns(odom.header.stamp)])
-        ranges = self.sensor.scan(p.x, p.y, yaw_of(q), rng)
+        ranges = self.sensor.scan(x, y, theta, rng)
         msg = LaserScan()
         msg.header.stamp, msg.header.frame_id = odom.header.stamp, "front_body"
         msg.angle_min = self.sensor.angle_min

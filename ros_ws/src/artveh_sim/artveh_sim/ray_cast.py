@@ -133,11 +133,3 @@ class RangeSensor:
         measured[measured < self.min_range] = -np.inf
         return measured
 
-
-def scan_points(ranges: NDArray[np.float64], angle_min: float, angle_increment: float,
-                x: float, y: float, theta: float) -> NDArray[np.float64]:
-    """Finite returns of a scan as map-frame points, shape (K, 2) [m]."""
-    idx = np.flatnonzero(np.isfinite(ranges))
-    ang = theta + angle_min + angle_increment * idx
-    rr = ranges[idx]
-    return np.column_stack([x + rr * np.cos(ang), y + rr * np.sin(ang)])

@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Point, Polygon
 
-from artveh_sim.ray_cast import RangeSensor, scan_points
+from types import SimpleNamespace
+
+from artveh_model.messages import scan_points_map
+from artveh_sim.ray_cast import RangeSensor
 
 
 def test_ranges_to_a_wall_follow_the_cosine_law():
@@ -55,12 +58,14 @@ def test_noise_is_gaussian_with_the_given_std_and_seeded():
     assert np.array_equal(a, b)
 
 
-def test_scan_points_land_on_the_obstacle():
+def test_scan_points_in_the_map_frame_land_on_the_obstacle():
     circle = Point(1.0, 2.0).buffer(0.7, 512)
     sensor = RangeSensor([circle], max_range=3.0, noise_std=0.0)
     x, y, th = 0.5, 0.0, 0.4
     r = sensor.true_ranges(x, y, th)
-    pts = scan_points(r, sensor.angle_min, sensor.angle_increment, x, y, th)
+    scan = SimpleNamespace(angle_min=sensor.angle_min, angle_increment=sensor.angle_increment,
+                           range_min=sensor.min_range, range_max=sensor.max_range, ranges=r)
+    pts = scan_points_map(scan, x, y, th)
     assert len(pts) > 10
     d = np.hypot(pts[:, 0] - 1.0, pts[:, 1] - 2.0)
     assert np.allclose(d, 0.7, atol=1e-3)

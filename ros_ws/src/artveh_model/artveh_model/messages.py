@@ -1,4 +1,4 @@
-"""Duck-typed message conversions for the planner and converter nodes (ROS-free).
+"""Duck-typed reading of the nodes' input messages (ROS-free), shared by every package.
 
 They read any object with the attributes of the ROS messages (``nav_msgs/Odometry``,
 ``sensor_msgs/JointState``, ``nav_msgs/Path``, ``sensor_msgs/LaserScan``), so the nodes use
@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from artveh_model.stamps import yaw_of
+from .stamps import yaw_of
 
-__all__ = ["odom_state", "joint_articulation", "path_points", "scan_points_map"]
+__all__ = ["JOINT_NAME", "odom_state", "joint_articulation", "vector3", "path_points", "scan_points_map"]
 
 JOINT_NAME = "articulation"
 
@@ -49,6 +49,16 @@ def joint_articulation(js: Any) -> float | None:
     except (ValueError, IndexError, AttributeError, TypeError):
         return None
     return g if math.isfinite(g) else None
+
+
+def vector3(msg: Any) -> tuple[float, float, float] | None:
+    """(x, y, z) of a geometry_msgs/Vector3Stamped, or None if any is non-finite."""
+    try:
+        v = msg.vector
+        vals = (float(v.x), float(v.y), float(v.z))
+    except (AttributeError, TypeError, ValueError):
+        return None
+    return vals if all(math.isfinite(z) for z in vals) else None
 
 
 def path_points(path: Any) -> NDArray[np.float64] | None:
