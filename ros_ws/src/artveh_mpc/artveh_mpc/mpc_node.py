@@ -15,7 +15,7 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   integrated with ``rk4_step`` from the odometry pose under the planned inputs, speed and
   slip held), then ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
   commanded gamma_dot) — all stamped ``t_k``, the command last.
-* ``open_loop``: on ``/vehicle/odom`` (k) alone it commands the scenario's
+* ``open_loop``: on ``/vehicle/odom`` + ``/vehicle/joint_states`` (k) it commands the scenario's
   ``controller.articulation_rate`` schedule at ``t_k`` (mode 0), so the command path is the
   same topic and node in every run.
 * An odometry message for the stamp already answered re-publishes the cached command
@@ -86,7 +86,9 @@ class MpcNode(ArtvehNode):
             if sched is None:
                 raise ArtvehError(f"{path}: controller.articulation_rate: required for open_loop")
             self.open_loop = OpenLoopController(sched, self.params.max_articulation_rate)
-            self.sync = StampSync({"odom"})
+            # The joint state of the same tick too: the predicted path needs gamma, and waiting
+            # for it (not taking whichever arrived first) keeps lockstep runs deterministic.
+            self.sync = StampSync({"odom", "joint"})
         else:
             over: dict = {"kind": self.kind}
             if self.kind == "single":
@@ -108,7 +110,6 @@ class MpcNode(ArtvehNode):
         self.rejected = 0
         self.answered_ns: int | None = None
         self.cached_cmd: JointState | None = None
-        self.last_joint: tuple[int, float] | None = None
         desc = self.kind if self.kind != "single" else f"single {self.ctrl.bank.indices[0]}"  # type: ignore[union-attr]
         table = "" if self.ctrl is None else f", table {cfg.table}, {len(self.ctrl.bank.indices)} OSQP problem(s)"
         self.get_logger().info(f"mpc ready: {desc}{table}, Ts {self.ts} s")
@@ -133,10 +134,7 @@ class MpcNode(ArtvehNode):
         g = joint_articulation(msg)
         if g is None:
             self._reject("joint state without a finite 'articulation' position")
-        else:
-            self.last_joint = (ns, g)
-        if self.ctrl is not None:
-            self._add("joint", ns, g)
+        self._add("joint", ns, g)
 
     def _on_error(self, msg: Vector3Stamped) -> None:
         e = vector3(msg)
@@ -202,11 +200,11 @@ class MpcNode(ArtvehNode):
                      _kv("stop_requested", False), _kv("rejected_inputs", self.rejected), _kv("kind", "open_loop")]
         arr.status = [st]
         self.pub_diag.publish(arr)
-        odom = done["odom"]
-        if odom is not _REJECTED and self.last_joint is not None and self.last_joint[0] == ns:
+        odom, gamma = done["odom"], done["joint"]
+        if odom is not _REJECTED and gamma is not _REJECTED:
             h = self.horizon
             plan = np.array([self.open_loop.step(t + n * self.ts) for n in range(h)])
-            pts = predict_path(np.array([odom[0], odom[1], odom[2], self.last_joint[1]]), odom[3], plan,
+            pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), odom[3], plan,
                                self.params, self.ts, h)
             self.pub_path.publish(self._path(stamp, pts))
         self._command(ns, stamp, u)

@@ -33,7 +33,7 @@ from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
 from artveh_sim.recorder_node import Recorder, RecorderError, parse_topics  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[4]
-PKGS = os.pathsep.join(str(ROOT / "ros_ws" / "src" / p) for p in ("artveh_model", "artveh_sim"))
+PKGS = os.pathsep.join(str(p) for p in sorted((ROOT / "ros_ws" / "src").glob("artveh_*")))
 TICK = 200_000_000
 
 
