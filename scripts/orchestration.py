@@ -109,6 +109,18 @@ def graph_for(scenario, scenario_file: Path, out_dir: Path, realtime: bool) -> l
     return nodes
 
 
+# Topics each node publishes: the run starts only when the recorder has matched them all.
+PUBLISHES = {
+    "plant": ["/clock", "/vehicle/odom", "/vehicle/joint_states", "/vehicle/slip", "/vehicle/footprint",
+              "/plant/diagnostics", "/world/markers"],
+    "range_sensor": ["/scan"],
+    "planner": ["/planner/path", "/planner/status"],
+    "converter": ["/converter/error_state"],
+    "mpc": ["/vehicle/cmd_articulation", "/mpc/mode", "/mpc/diagnostics", "/mpc/predicted_path"],
+    "recorder": [],
+}
+
+
 def _ros_value(v: object) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -139,7 +151,7 @@ class _Monitor:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
 
         self.rclpy = rclpy
@@ -155,6 +167,9 @@ class _Monitor:
         self.node.create_subscription(DiagnosticArray, "/plant/diagnostics", self._on_plant, qos)
         self.node.create_subscription(DiagnosticArray, "/planner/status", self._on_planner, qos)
         self.node.create_subscription(DiagnosticArray, "/mpc/diagnostics", self._on_mpc, qos)
+        self.recorder_matched: dict[str, int] = {}
+        self.node.create_subscription(DiagnosticArray, "/recorder/status", self._on_recorder, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
 
     def _on_clock(self, msg) -> None:
         t = msg.clock.sec + msg.clock.nanosec * 1e-9
@@ -188,6 +203,16 @@ class _Monitor:
                 except ValueError:
                     pass
 
+    def _on_recorder(self, msg) -> None:
+        matched = {}
+        for kv in (kv for st in msg.status for kv in st.values):
+            try:
+                matched[kv.key] = int(kv.value)
+            except ValueError:
+                pass
+        with self.lock:
+            self.recorder_matched = matched
+
     def _on_mpc(self, msg) -> None:
         v = self._values(msg)
         try:
@@ -220,8 +245,11 @@ class _Monitor:
             have = {i.node_name for i in self.node.get_publishers_info_by_topic(topic)}
             if not set(pubs) <= have:
                 return False, f"waiting for a publisher of {topic}"
-        if not any(i.node_name == "recorder" for i in self.node.get_subscriptions_info_by_topic("/vehicle/odom")):
-            return False, "waiting for the recorder's subscriptions"
+        with self.lock:
+            matched = dict(self.recorder_matched)
+        unmatched = [t for n in nodes for t in PUBLISHES.get(n.name, []) if matched.get(t, 0) < 1]
+        if unmatched:
+            return False, f"waiting for the recorder to match {', '.join(unmatched)}"
         return True, "connected"
 
     def start_plant(self, timeout: float) -> bool:

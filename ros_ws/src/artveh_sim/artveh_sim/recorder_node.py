@@ -56,13 +56,14 @@ from typing import Any
 
 import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-
-from artveh_ros.node_runtime import ArtvehNode
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+
+from artveh_ros.node_runtime import ArtvehNode
 
 from artveh_sim.bag_writer import (
     DEFAULT_TOPICS,
@@ -200,6 +201,12 @@ class Recorder(ArtvehNode):
                 self._pending.append(topic)
             else:
                 self._subscribe(topic, DurabilityPolicy.VOLATILE)
+        # Which publishers each subscription has matched, latched: a launcher starts the run
+        # only when every topic it expects is matched, so no early message is lost.
+        self._status_pub = self.create_publisher(DiagnosticArray, "/recorder/status", QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._matched: dict[str, int] = {}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._flush_timer = self.create_timer(0.25, self._on_flush_timer, clock=steady)
         self._discovery_timer = self.create_timer(0.05, self._on_discovery_timer, clock=steady)
@@ -220,6 +227,12 @@ class Recorder(ArtvehNode):
         self._subs[topic] = self.create_subscription(self._classes[topic], topic, callback, qos, raw=True)
 
     def _on_discovery_timer(self) -> None:
+        matched = {t: sub.get_publisher_count() for t, sub in self._subs.items()}
+        if matched != self._matched:
+            self._matched = matched
+            status = DiagnosticStatus(name="recorder", message="matched publishers per topic",
+                                      values=[KeyValue(key=t, value=str(n)) for t, n in sorted(matched.items())])
+            self._status_pub.publish(DiagnosticArray(status=[status]))
         if not self._pending:
             return
         for topic in list(self._pending):
