@@ -499,7 +499,8 @@ class PerCurves:
 def per_reciprocal(per: NDArray[np.float64] | float) -> NDArray[np.float64] | float:
     """``1 - theta_s'/theta'`` from eq 21's ``1 - theta'/theta_s'``: ``1 - 1/(1 - PER)``."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return 1.0 - 1.0 / (1.0 - np.asarray(per, dtype=np.float64)) if np.ndim(per) else 1.0 - 1.0 / (1.0 - per)
+        out = 1.0 - 1.0 / (1.0 - np.asarray(per, dtype=np.float64))
+    return float(out) if out.ndim == 0 else out
 
 
 def _surfaces(params: list[dict[str, float]], n: int) -> PerSurfaces:
@@ -1357,6 +1358,7 @@ _COMMON_ROWS: list[Row] = [
 ]
 _TRACK_ROWS: list[Row] = [
     ("controller", lambda r: _ctrl_label(r)),
+    ("MPC state formed with the measured slip", lambda r: getattr(r.run.scenario.controller, "slip_compensation", None)),
     ("RMS e_d [m]", _m("ed_rms_m")),
     ("max |e_d| [m]", _m("ed_max_m")),
     ("RMS e_h [rad]", _m("eh_rms_rad")),
@@ -1615,6 +1617,14 @@ class _Builder:
         self.doc.h(3, "Do we agree?")
         self.add_verdicts(verdict_switching(key, sw[0] if sw else None, singles,
                                             fails_index=2 if key == "C" else None))
+        comp = [r.name for r in ordered
+                if r.run.scenario is not None and getattr(r.run.scenario.controller, "slip_compensation", False)]
+        if comp:
+            self.doc.p(f"Context: in {_list(comp)} the MPC forms its error state with the measured slip (scenario "
+                       "key controller.slip_compensation: true; artveh_mpc.feedback), for the single controller as "
+                       "for the switching one. The thesis' controllers differ only in their linearisation; no run "
+                       "with the compensation off is shipped, so how much of a single controller's result comes "
+                       "from it is not measured here.", "note")
         if not recs:
             self.doc.p(f"No Paper {key} scenario was found among the runs.")
 
