@@ -11,8 +11,8 @@ sentence on whether we agree with the thesis, decided by criteria in
 ``scripts/thesis_report.py``. Paper A's PER curves (Figs 8-10) are computed from the model.
 
 Measured on the project's 2-core machine (23 scenarios, 7000 s of simulated time upper bound;
-workspace already bootstrapped): 14:22 with the default 2 jobs, 10:37 with ``--jobs 3`` (a run
-is partly latency-bound, so a third one fills idle CPU); 17-18 min with 2 jobs while other
+workspace already bootstrapped): 10:37 with the default CPUs + 1 = 3 jobs (a run is partly
+latency-bound, so a third one fills idle CPU), 14:22 with ``--jobs 2``; 17-18 min with 2 jobs while other
 work loaded the machine. The two 1200 s Paper C runs take 5.5-6.5 min each. A clean clone's
 first ``scripts/bootstrap`` (venv + colcon build) took another 8 min.
 
@@ -56,8 +56,9 @@ def main(argv: "list[str] | None" = None) -> int:
         epilog="Exit codes: 0 every run ran; 1 a run failed to run or the report failed; 2 bad arguments.")
     parser.add_argument("--out", type=Path, default=artveh_env.ROOT / "report",
                         help="report directory (default: report/ in the project)")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2,
-                        help="runs at a time (default: the number of CPUs, %(default)s here)")
+    parser.add_argument("--jobs", type=int, default=(os.cpu_count() or 2) + 1,
+                        help="runs at a time (default: CPUs + 1, %(default)s here: each run is partly "
+                             "latency-bound, so one more than the CPUs fills idle time)")
     parser.add_argument("--runs-dir", type=Path, default=artveh_env.ROOT / "runs" / "thesis",
                         help="where each run's bag goes, one directory per scenario (default: runs/thesis)")
     parser.add_argument("--only", default=None,
