@@ -326,29 +326,25 @@ def predict_articulation(kappa_steps: ArrayLike, ds: ArrayLike | float, gamma0: 
     k = np.asarray(kappa_steps, dtype=np.float64)
     gmax = p.max_articulation
     phi, al, be, kk = _artic_coeffs(k, p)
-    tt = np.tanh(kk * np.asarray(ds, dtype=np.float64))
-    ratio = be / al
-    if k.ndim == 1 and np.ndim(gamma0) == 0:
-        g = float(gamma0)
+    n = k.shape[-1]
+    lead = k.shape[:-1]
+    tt = np.broadcast_to(np.tanh(kk * np.asarray(ds, dtype=np.float64)), k.shape)
+    g_rows = np.broadcast_to(np.asarray(gamma0, dtype=np.float64), lead).reshape(-1).tolist()
+    # The recurrence is sequential in s and the arrays are small (a fan is ~7 x 15): scalar
+    # math on Python floats is ~3x faster than a numpy call per step.
+    tan, atan = math.tan, math.atan
+    rows = []
+    m = len(g_rows)
+    for g, phr, rr, tr in zip(g_rows, phi.reshape(m, n).tolist(), (be / al).reshape(m, n).tolist(),
+                              tt.reshape(m, n).tolist()):
         out = [g]
-        tan, atan = math.tan, math.atan
-        for ph, r, t in zip(phi.tolist(), ratio.tolist(), np.broadcast_to(tt, k.shape).tolist()):
+        for ph, r, t in zip(phr, rr, tr):
             z0 = r * tan(0.5 * (g + ph))
             z = (z0 + t) / (1.0 + z0 * t)
-            g = 2.0 * atan(z / r) - ph
-            g = min(max(g, -gmax), gmax)
+            g = min(max(2.0 * atan(z / r) - ph, -gmax), gmax)
             out.append(g)
-        return np.array(out)
-    tt = np.broadcast_to(tt, k.shape)
-    out_a = np.empty(k.shape[:-1] + (k.shape[-1] + 1,))
-    ga = np.broadcast_to(np.asarray(gamma0, dtype=np.float64), k.shape[:-1]).astype(np.float64)
-    out_a[..., 0] = ga
-    for i in range(k.shape[-1]):
-        z0 = ratio[..., i] * np.tan(0.5 * (ga + phi[..., i]))
-        t = tt[..., i]
-        ga = np.clip(2.0 * np.arctan((z0 + t) / ((1.0 + z0 * t) * ratio[..., i])) - phi[..., i], -gmax, gmax)
-        out_a[..., i + 1] = ga
-    return out_a
+        rows.append(out)
+    return np.array(rows, dtype=np.float64).reshape(lead + (n + 1,))
 
 
 def _disc_layout(p: VehicleParams, footprint: bool) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -865,8 +861,20 @@ class BugPlanner:
         c_now = self._clearance_now(x, y, th, g, pts)
         need = min(cfg.footprint_clearance, c_now - 1e-3)
 
-        paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
-        self._screen([paper], tree, need, ds)
+        following = self._behaviour == "boundary_following" and self._terminal is None
+        # While following, the Paper D path only feeds the leave rule, which rejects it once
+        # step 3 fires (so it is cut there) or when the straight run to the goal gains nothing
+        # (so it is screened only when that run gains).
+        paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree, stop_at_avoidance=following)
+        paper_cut = following and paper.avoided >= 0
+        follow: Rollout | None = None
+        leave_gain = False
+        if following:
+            follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
+            leave_gain = not paper_cut and self._leave_gains(x, y, min(self._follow_best, dgoal), dgoal, pts)
+            self._screen([paper, follow] if leave_gain else [follow], tree, need, ds)
+        else:
+            self._screen([paper], tree, need, ds)
         reason = ""
         blocked_goalward = not paper.safe
 
@@ -888,7 +896,7 @@ class BugPlanner:
                 reason = f"no progress toward the goal in {self.stall_distance:.0f} m"
         else:
             self._follow_best = min(self._follow_best, dgoal)
-            if self._can_leave(x, y, dgoal, pts, paper):
+            if leave_gain and paper.safe:
                 self._behaviour = "motion_to_goal"
                 self._episode, self._side, self._clear_count = False, 0, 0
                 self._follow_start = None
@@ -899,8 +907,9 @@ class BugPlanner:
 
         # ----- choose a rollout
         if self._behaviour == "boundary_following" and self._terminal is None:
-            follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
-            self._screen([follow], tree, need, ds)
+            if follow is None:
+                follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
+                self._screen([follow], tree, need, ds)
             self._escape_check([follow], tree, need)
             chosen = follow
             if not (follow.safe and follow.escape):
@@ -912,6 +921,9 @@ class BugPlanner:
                 reason = "following the boundary" if chosen.safe else "no clear candidate"
             return self._finish(chosen, "avoiding", reason, x, y, th, g, ds, pts, tree, need, dgoal)
         else:
+            if paper_cut:  # the loop closed on this tick: the whole Paper D path is published
+                paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
+                self._screen([paper], tree, need, ds)
             primary = paper
             mode = "avoiding" if (self._episode or paper.avoided >= 0) else "driving"
         self._escape_check([primary], tree, need)
@@ -999,8 +1011,12 @@ class BugPlanner:
         return d < self.r_plan * (1.2 if straight else 1.0)
 
     def _rollout_paper_d(self, x: float, y: float, th: float, g: float, k0: float, ds: float,
-                         n: int, pts: NDArray[np.float64], tree: cKDTree | None) -> Rollout:
-        """Paper D steps 2-4 over the horizon (sequential: each waypoint from the last)."""
+                         n: int, pts: NDArray[np.float64], tree: cKDTree | None,
+                         stop_at_avoidance: bool = False) -> Rollout:
+        """Paper D steps 2-4 over the horizon (sequential: each waypoint from the last).
+
+        With ``stop_at_avoidance`` the rollout ends at the first waypoint where step 3 fired.
+        """
         cfg = self.config
         gx, gy = cfg.goal_x, cfg.goal_y
         dmin = cfg.safe_distance
@@ -1053,6 +1069,8 @@ class BugPlanner:
             if math.hypot(gx - x, gy - y) <= cfg.goal_tolerance:
                 goal_at = i + 1
                 break
+            if stop_at_avoidance and avoided >= 0:
+                break
         kap = np.array(ks)
         return Rollout(kappa=kap, x=np.array(xs), y=np.array(ys), th=np.array(ths),
                        g=predict_articulation(kap, ds, g, self.params), kind="paper_d",
@@ -1088,13 +1106,16 @@ class BugPlanner:
         k_prev = k0
         goal_at = -1
         look = self.r_plan
+        # Contiguous coordinate columns: a numpy nearest-point search per step is ~4x cheaper
+        # than a cKDTree query of one point.
+        px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
         for i in range(n):
             # The boundary is sensed from a point half a turning radius ahead, so that a wall
             # ahead (a concave corner) takes over from the wall alongside early enough to turn.
             ax, ay = x + look * math.cos(th), y + look * math.sin(th)
-            if len(pts):
-                d2 = (pts[:, 0] - ax) ** 2 + (pts[:, 1] - ay) ** 2
-                j = int(np.argmin(d2))
+            if len(px):
+                d2 = (px - ax) ** 2 + (py - ay) ** 2
+                j = int(d2.argmin())
                 dist = math.sqrt(float(d2[j]))
             else:
                 dist = math.inf
@@ -1205,17 +1226,17 @@ class BugPlanner:
             d, _ = tree.query(cc.reshape(-1, 2), k=1, distance_upper_bound=rad + max(need, 0.0) + 2.0)
             dd = d.reshape(cc.shape[:-1]).min(axis=-1) - rad  # (C, S)
             n_wp = len(group[0].x)
-            for j, r in enumerate(group):
-                end = len(idx) if r.goal_at < 0 else int(np.searchsorted(idx, r.goal_at, side="right"))
-                row = dd[j, :end]
-                bad = row < need
-                r.clearance = float(row.min()) if len(row) else math.inf
-                if bad.any():
-                    r.clear_steps = int(idx[int(np.argmax(bad))])
-                    r.safe = False
-                else:
-                    r.clear_steps = n_wp
-                    r.safe = True
+            n_s = len(idx)
+            ends = np.array([n_s if r.goal_at < 0 else int(np.searchsorted(idx, r.goal_at, side="right"))
+                             for r in group])
+            dd = np.where(np.arange(n_s)[None, :] < ends[:, None], dd, np.inf)  # states up to the end (or goal)
+            bad = dd < need
+            any_bad = bad.any(axis=1).tolist()
+            first_bad = idx[bad.argmax(axis=1)].tolist()
+            for r, cl, ab, fb in zip(group, dd.min(axis=1, initial=np.inf).tolist(), any_bad, first_bad):
+                r.clearance = cl
+                r.safe = not ab
+                r.clear_steps = int(fb) if ab else n_wp
 
     def _escape_check(self, rolls: list[Rollout], tree: cKDTree | None, need: float) -> None:
         """Room to turn at the end of each rollout (inevitable-collision check).
@@ -1342,11 +1363,13 @@ class BugPlanner:
         self._follow_start = (x, y, th, self.travelled)
         self._follow_best = math.hypot(self.config.goal_x - x, self.config.goal_y - y)
 
-    def _can_leave(self, x: float, y: float, dgoal: float, pts: NDArray[np.float64], paper: Rollout) -> bool:
-        """TangentBug leave rule: the free straight run toward the goal beats the best so far."""
+    def _leave_gains(self, x: float, y: float, best: float, dgoal: float, pts: NDArray[np.float64]) -> bool:
+        """TangentBug leave rule: the free straight run toward the goal beats the best distance so far.
+
+        The rule leaves the boundary when this holds and the Paper D path is clear with step 3
+        silent (checked by the caller).
+        """
         cfg = self.config
-        if not paper.safe or paper.avoided >= 0:
-            return False
         ux, uy = (cfg.goal_x - x) / max(dgoal, 1e-9), (cfg.goal_y - y) / max(dgoal, 1e-9)
         reach = min(dgoal, cfg.sensing_range)
         free = reach
@@ -1358,7 +1381,7 @@ class BugPlanner:
             if np.any(corridor):
                 free = float(np.min(along[corridor]))
         d_reach = dgoal - free
-        return d_reach < self._follow_best - cfg.progress_eps
+        return d_reach < best - cfg.progress_eps
 
     def _follow_loop_closed(self, x: float, y: float, th: float) -> bool:
         if self._follow_start is None:
