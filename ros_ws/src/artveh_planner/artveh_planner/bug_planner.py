@@ -556,13 +556,14 @@ def smooth_waypoints(waypoints: ArrayLike, n_control: int, spacing: float = 0.1
             heads.append(np.full(n_sub[i], math.atan2(seg[i, 1], seg[i, 0])))
         pts = np.vstack(parts)
         return pts, np.zeros(len(pts)), np.concatenate(heads)
-    ctrl = np.einsum("jin,nd->jid", _piece_matrix(len(w), degree), w)  # (pieces, degree+1, 2)
-    poly = float(np.max(np.sum(np.linalg.norm(np.diff(ctrl, axis=1), axis=2), axis=1)))
+    ctrl = _piece_matrix(len(w), degree) @ w  # (pieces, degree+1, 2)
+    leg = np.diff(ctrl, axis=1)
+    poly = float(np.hypot(leg[..., 0], leg[..., 1]).sum(axis=1).max())  # longest control polygon
     m = max(2, int(math.ceil(poly / spacing)) + 1)
     b0, b1, b2 = _bases(degree + 1, m)
-    pts = np.einsum("mi,jid->jmd", b0, ctrl)
-    d1 = np.einsum("mi,jid->jmd", b1, ctrl)
-    d2 = np.einsum("mi,jid->jmd", b2, ctrl)
+    pts = b0 @ ctrl  # (pieces, m, 2)
+    d1 = b1 @ ctrl
+    d2 = b2 @ ctrl
     cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
     sp3 = np.hypot(d1[..., 0], d1[..., 1]) ** 3
     kap = np.where(sp3 > 1e-300, cross / np.where(sp3 > 1e-300, sp3, 1.0), 0.0)
@@ -1025,8 +1026,11 @@ class BugPlanner:
         avoided = -1
         goal_at = -1
         straight = self._goal_straight
-        if tree is not None and not tree.query_ball_point((x, y), n * ds + dmin, return_length=True):
-            tree = None  # nothing within reach of step 3 over the whole horizon
+        # Step 3 can only see the points within d_min of the horizon's reach; one numpy test per
+        # step on their contiguous columns is cheaper than a tree query per step.
+        near = tree.query_ball_point((x, y), n * ds + dmin) if tree is not None else []
+        qx, qy = np.ascontiguousarray(pts[near, 0]), np.ascontiguousarray(pts[near, 1])
+        dmin2 = dmin * dmin
         for i in range(n):
             theta_g = math.atan2(gy - y, gx - x)
             beta = _wrap(theta_g - th)
@@ -1039,15 +1043,14 @@ class BugPlanner:
                 k_des = beta / cfg.heading_length
             k = self._ramp(k_prev, k_des, ds)
             nx, ny, nth = _advance(x, y, th, k, ds)
-            if tree is not None:
+            if len(qx):
                 # Step 3: obstacles within d_min of P_{k+1} and within +-theta_min of theta_g.
                 for _ in range(8):
-                    idx = tree.query_ball_point((nx, ny), dmin)
-                    if not idx:
+                    hit = (qx - nx) ** 2 + (qy - ny) ** 2 <= dmin2
+                    if not hit.any():
                         break
-                    q = pts[idx]
                     tg = math.atan2(gy - ny, gx - nx)
-                    rel = _wrap_arr(np.arctan2(q[:, 1] - ny, q[:, 0] - nx) - tg)
+                    rel = _wrap_arr(np.arctan2(qy[hit] - ny, qx[hit] - nx) - tg)
                     front = np.abs(rel) < cfg.safe_angle
                     if not front.any():
                         break
@@ -1170,13 +1173,18 @@ class BugPlanner:
                       g: NDArray[np.float64]) -> NDArray[np.float64]:
         """(..., D, 2) centres of the discs covering both bodies at each state (any shape)."""
         cf, cr = self._discs_f, self._discs_r
+        nf = len(cf)
         c1, s1 = np.cos(th)[..., None], np.sin(th)[..., None]
-        parts = [np.stack([x[..., None] + c1 * cf, y[..., None] + s1 * cf], axis=-1)]
+        out = np.empty(np.shape(x) + (nf + len(cr), 2))
+        out[..., :nf, 0] = x[..., None] + c1 * cf
+        out[..., :nf, 1] = y[..., None] + s1 * cf
         if len(cr):
-            x2, y2, th2 = _body_frames(x, y, th, g, self.params)
-            c2, s2 = np.cos(th2)[..., None], np.sin(th2)[..., None]
-            parts.append(np.stack([x2[..., None] + c2 * cr, y2[..., None] + s2 * cr], axis=-1))
-        return np.concatenate(parts, axis=-2)
+            p = self.params
+            c2, s2 = np.cos(th - g)[..., None], np.sin(th - g)[..., None]
+            # Rear body centre as in _body_frames, reusing the front's cos/sin.
+            out[..., nf:, 0] = (x[..., None] - p.l1 * c1 - p.l2 * c2) + c2 * cr
+            out[..., nf:, 1] = (y[..., None] - p.l1 * s1 - p.l2 * s2) + s2 * cr
+        return out
 
     def _path_clearance(self, states: tuple[NDArray[np.float64], ...], tree: cKDTree | None,
                         pts: NDArray[np.float64], need: float) -> NDArray[np.float64]:
