@@ -17,7 +17,8 @@ Choices:
 * **Clustering** (scipy): two cells whose points are closer than ``cluster_radius`` belong
   to the same obstacle (single linkage, i.e. connected components of the
   ``cluster_radius`` neighbour graph). It is incremental: each batch of new cells is linked
-  to the existing cells near it with a :class:`scipy.spatial.cKDTree` pair query, the
+  to the existing cells near it (a dense distance matrix for the usual few new cells,
+  :class:`scipy.spatial.cKDTree` pair queries for large batches), the
   components of that local graph (``scipy.sparse.csgraph.connected_components``, with one
   extra node per existing cluster so that clusters already known stay whole; a plain
   union-find for small batches) give the new
@@ -39,6 +40,8 @@ from scipy.spatial import cKDTree
 from .errors import PlannerError
 
 __all__ = ["ObstacleMap"]
+
+_DENSE_PAIRS = 20_000  # new x candidate cells up to which pairs come from a dense distance matrix
 
 
 def _small_components(n: int, rows: list[int], cols: list[int]) -> NDArray[np.int64]:
@@ -189,25 +192,42 @@ class ObstacleMap:
         newp = pts[new_idx]
         r = self.cluster_radius
         n = len(new_idx)
-        new_tree = cKDTree(newp)
-        pairs = new_tree.query_pairs(r, output_type="ndarray")
-        rows = [pairs[:, 0]]
-        cols = [pairs[:, 1]]
-        cand = self._query_box(newp.min(axis=0) - r, newp.max(axis=0) + r)
-        old = cand[cand < new_idx[0]] if len(cand) else cand
+        first_new = int(new_idx[0])
+        cand = self._query_box(newp.min(axis=0) - r, newp.max(axis=0) + r)  # includes the new cells
         uniq = np.zeros(0, dtype=np.int64)
-        if len(old):
-            op = pts[old]
-            d, _ = new_tree.query(op, distance_upper_bound=r)
-            old = old[d <= r]
-        if len(old):
-            # Each old point within r of a new one joins its component through a node of its
-            # (already complete) cluster: one extra node per cluster, index n + k.
-            sdm = new_tree.sparse_distance_matrix(cKDTree(pts[old]), r, output_type="ndarray")
-            old_lab = self._canonical(self._label[old])
-            uniq, inv = np.unique(old_lab, return_inverse=True)
-            rows.append(sdm["i"].astype(np.int64))
-            cols.append(n + inv[sdm["j"]])
+        if n * len(cand) <= _DENSE_PAIRS:
+            # The usual tick (a few new cells near a few hundred): dense distances cost less
+            # than building trees.
+            cp = pts[cand]
+            d2 = (newp[:, None, 0] - cp[None, :, 0]) ** 2 + (newp[:, None, 1] - cp[None, :, 1]) ** 2
+            i, j = np.nonzero(d2 <= r * r)
+            cj = cand[j]
+            is_new = cj >= first_new
+            k = cj[is_new] - first_new
+            ii = i[is_new]
+            rows = [ii[ii < k]]
+            cols = [k[ii < k]]
+            old_i, old = i[~is_new], cj[~is_new]
+            if len(old):
+                uniq, inv = np.unique(self._canonical(self._label[old]), return_inverse=True)
+                rows.append(old_i.astype(np.int64))
+                cols.append(n + inv)
+        else:
+            new_tree = cKDTree(newp)
+            pairs = new_tree.query_pairs(r, output_type="ndarray")
+            rows = [pairs[:, 0]]
+            cols = [pairs[:, 1]]
+            old = cand[cand < first_new] if len(cand) else cand
+            if len(old):
+                d, _ = new_tree.query(pts[old], distance_upper_bound=r)
+                old = old[d <= r]
+            if len(old):
+                # Each old point within r of a new one joins its component through a node of its
+                # (already complete) cluster: one extra node per cluster, index n + k.
+                sdm = new_tree.sparse_distance_matrix(cKDTree(pts[old]), r, output_type="ndarray")
+                uniq, inv = np.unique(self._canonical(self._label[old]), return_inverse=True)
+                rows.append(sdm["i"].astype(np.int64))
+                cols.append(n + inv[sdm["j"]])
         rr = np.concatenate(rows)
         cc = np.concatenate(cols)
         size = n + len(uniq)

@@ -21,6 +21,7 @@ from artveh_planner.bug_planner import (
 )
 from artveh_planner.converter_core import menger_curvature, vehicle_curvature
 from artveh_planner.errors import PlannerError
+from artveh_planner import obstacle_map
 from artveh_planner.obstacle_map import ObstacleMap
 
 PD = VehicleParams(front_length=0.6, rear_length=0.6, width=0.58, max_articulation=0.523)
@@ -149,7 +150,9 @@ def partition(labels) -> list[frozenset]:
     return sorted((frozenset(v) for v in d.values()), key=min)
 
 
-def test_incremental_clustering_equals_single_linkage_from_scratch() -> None:
+@pytest.mark.parametrize("dense_pairs", [0, 10**9], ids=["tree-pairs", "dense-pairs"])
+def test_incremental_clustering_equals_single_linkage_from_scratch(dense_pairs: int, monkeypatch) -> None:
+    monkeypatch.setattr(obstacle_map, "_DENSE_PAIRS", dense_pairs)  # both pair finders
     rng = np.random.default_rng(0)
     m = ObstacleMap(resolution=0.1, cluster_radius=0.3)
     for _ in range(30):
