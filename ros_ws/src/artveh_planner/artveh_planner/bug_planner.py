@@ -1207,8 +1207,11 @@ class BugPlanner:
         if len(cand):
             p = self.params
             reach = p.l1 + 2.0 * p.l2 + 0.5 * p.width + max(need, 0.0) + 0.3
-            lists = tree.query_ball_point(np.column_stack([x[cand], y[cand]]), reach)
-            near = np.unique(np.concatenate([np.asarray(li, dtype=np.int64) for li in lists]))
+            # The points in the candidates' bounding box grown by the reach: a superset of those
+            # within reach of each (same minimum), cheaper than merging per-state ball queries.
+            cx, cy = x[cand], y[cand]
+            near = np.flatnonzero((pts[:, 0] >= cx.min() - reach) & (pts[:, 0] <= cx.max() + reach)
+                                  & (pts[:, 1] >= cy.min() - reach) & (pts[:, 1] <= cy.max() + reach))
             if len(near):
                 out[cand] = body_clearance(x[cand], y[cand], th[cand], g[cand], p, pts[near],
                                            self.config.footprint_check)
