@@ -341,7 +341,11 @@ def predict_articulation(kappa_steps: ArrayLike, ds: ArrayLike | float, gamma0: 
         for ph, r, t in zip(phr, rr, tr):
             z0 = r * tan(0.5 * (g + ph))
             z = (z0 + t) / (1.0 + z0 * t)
-            g = min(max(2.0 * atan(z / r) - ph, -gmax), gmax)
+            g = 2.0 * atan(z / r) - ph
+            if g > gmax:
+                g = gmax
+            elif g < -gmax:
+                g = -gmax
             out.append(g)
         rows.append(out)
     return np.array(rows, dtype=np.float64).reshape(lead + (n + 1,))
@@ -438,21 +442,22 @@ def body_clearance(x: ArrayLike, y: ArrayLike, th: ArrayLike, g: ArrayLike, p: V
     if len(pts) == 0:
         return np.full(len(x), np.inf)
     hw = 0.5 * p.width
-    px = pts[None, :, 0]
-    py = pts[None, :, 1]
+    px = np.ascontiguousarray(pts[:, 0])
+    py = np.ascontiguousarray(pts[:, 1])
     if not footprint:
         d = np.hypot(px - x[:, None], py - y[:, None]) - hw
         return np.maximum(d.min(axis=1), 0.0)
 
-    def rect(cx, cy, h, half_len):
+    def rect_sq(cx, cy, h, half_len):
+        # Squared distance; the square root is taken once, of the minimum.
         c, s = np.cos(h)[:, None], np.sin(h)[:, None]
         dx, dy = px - cx[:, None], py - cy[:, None]
-        lx = np.abs(dx * c + dy * s) - half_len
-        ly = np.abs(-dx * s + dy * c) - hw
-        return np.hypot(np.maximum(lx, 0.0), np.maximum(ly, 0.0)).min(axis=1)
+        lx = np.maximum(np.abs(dx * c + dy * s) - half_len, 0.0)
+        ly = np.maximum(np.abs(dy * c - dx * s) - hw, 0.0)
+        return (lx * lx + ly * ly).min(axis=1)
 
     x2, y2, th2 = _body_frames(x, y, th, g, p)
-    return np.minimum(rect(x, y, th, p.l1), rect(x2, y2, th2, p.l2))
+    return np.sqrt(np.minimum(rect_sq(x, y, th, p.l1), rect_sq(x2, y2, th2, p.l2)))
 
 
 _BASES: dict[tuple[int, int], tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
