@@ -858,6 +858,7 @@ class BugPlanner:
         p = self.params
         ds = v * cfg.update_period
         self._ramp_len = self._ramp_length(v)
+        self._ramp_step = self.kappa_limit / self._ramp_len * ds  # largest curvature change per step [1/m]
         n_steps = max(int(cfg.lookahead_steps), int(math.ceil(cfg.sensing_range / ds - 1e-9)))
         n_steps = min(n_steps, 400)
         horizon = n_steps * ds
@@ -874,13 +875,22 @@ class BugPlanner:
         paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree, stop_at_avoidance=following)
         paper_cut = following and paper.avoided >= 0
         follow: Rollout | None = None
+        fan: list[Rollout] | None = None
         leave_gain = False
+        # The escape circle depends on the end state alone. Without one the fallback fan is
+        # needed whatever the screen says, so it joins the same batched screen.
         if following:
             follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
             leave_gain = not paper_cut and self._leave_gains(x, y, min(self._follow_best, dgoal), dgoal, pts)
-            self._screen([paper, follow] if leave_gain else [follow], tree, need, ds)
+            self._escape_check([follow], tree, need)
+            if not follow.escape:
+                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
+            self._screen(([paper] if leave_gain else []) + [follow] + (fan or []), tree, need, ds)
         else:
-            self._screen([paper], tree, need, ds)
+            self._escape_check([paper], tree, need)
+            if not paper.escape:
+                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
+            self._screen([paper] + (fan or []), tree, need, ds)
         reason = ""
         blocked_goalward = not paper.safe
 
@@ -916,27 +926,31 @@ class BugPlanner:
             if follow is None:
                 follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
                 self._screen([follow], tree, need, ds)
-            self._escape_check([follow], tree, need)
+                self._escape_check([follow], tree, need)
             chosen = follow
             if not (follow.safe and follow.escape):
-                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
-                self._screen(fan, tree, need, ds)
+                if fan is None:
+                    fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
+                    self._screen(fan, tree, need, ds)
                 self._escape_check([r for r in fan if r.safe], tree, need)
                 chosen = self._pick_follow(fan, follow)
             if not reason:
                 reason = "following the boundary" if chosen.safe else "no clear candidate"
             return self._finish(chosen, "avoiding", reason, x, y, th, g, ds, pts, tree, need, dgoal)
         else:
-            if paper_cut:  # the loop closed on this tick: the whole Paper D path is published
-                paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
-                self._screen([paper], tree, need, ds)
+            if following:  # left the boundary, or the loop closed, on this tick
+                if paper_cut:  # the whole Paper D path is published
+                    paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
+                if paper_cut or not leave_gain:  # not screened yet
+                    self._screen([paper], tree, need, ds)
+                self._escape_check([paper], tree, need)
             primary = paper
             mode = "avoiding" if (self._episode or paper.avoided >= 0) else "driving"
-        self._escape_check([primary], tree, need)
         chosen = primary
         if not (primary.safe and primary.escape):
-            fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
-            self._screen(fan, tree, need, ds)
+            if fan is None:
+                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
+                self._screen(fan, tree, need, ds)
             self._escape_check([r for r in fan if r.safe], tree, need)
             with_escape = [r for r in fan if r.safe and r.escape]
             if with_escape:
@@ -998,10 +1012,12 @@ class BugPlanner:
             return max(1e-3, v * self.params.max_articulation / rate)
         return 0.25
 
-    def _ramp(self, k_prev: float, k_des: float, ds: float) -> float:
-        dk = self.kappa_limit / self._ramp_len * ds
-        k = min(max(k_des, -self.kappa_plan), self.kappa_plan)
-        return min(max(k, k_prev - dk), k_prev + dk)
+    def _ramp(self, k_prev: float, k_des: float) -> float:
+        """Curvature of the next step: k_des within the planning bound, at most one ramp step from k_prev."""
+        kp = self.kappa_plan
+        k = kp if k_des > kp else (-kp if k_des < -kp else k_des)
+        lo, hi = k_prev - self._ramp_step, k_prev + self._ramp_step
+        return hi if k > hi else (lo if k < lo else k)
 
     def _goal_in_turn_circle(self, x: float, y: float, th: float, beta: float, straight: bool) -> bool:
         """Goal too close to the turning circle on its side to be reached by turning now.
@@ -1046,7 +1062,7 @@ class BugPlanner:
                 k_des = 0.0
             else:
                 k_des = beta / cfg.heading_length
-            k = self._ramp(k_prev, k_des, ds)
+            k = self._ramp(k_prev, k_des)
             nx, ny, nth = _advance(x, y, th, k, ds)
             if len(qx):
                 # Step 3: obstacles within d_min of P_{k+1} and within +-theta_min of theta_g.
@@ -1064,7 +1080,7 @@ class BugPlanner:
                     side = self._side if self._side != 0 else (-1 if float(np.mean(rel[front])) > 0 else 1)
                     beta = 2.0 * side * max(abs(beta), 0.5 * cfg.safe_angle)  # duplicate, away from it
                     k_des = beta / cfg.heading_length
-                    k = self._ramp(k_prev, k_des, ds)
+                    k = self._ramp(k_prev, k_des)
                     nx, ny, nth = _advance(x, y, th, k, ds)
                     if abs(k_des) >= self.kappa_plan:
                         break  # articulation bound cannot be met: saturate (step 4)
@@ -1089,7 +1105,7 @@ class BugPlanner:
         cfg = self.config
         targets = np.linspace(-self.kappa_plan, self.kappa_plan, int(cfg.fan_size) | 1)
         c = len(targets)
-        dk = self.kappa_limit / self._ramp_len * ds
+        dk = self._ramp_step
         k_start = min(max(k0, -self.kappa_plan), self.kappa_plan)
         reach = dk * np.arange(1, n + 1)  # ramp: |kappa_i - kappa_0| <= (i+1) dk
         kap = np.clip(targets[:, None], k_start - reach[None, :], k_start + reach[None, :])
@@ -1135,7 +1151,7 @@ class BugPlanner:
                 k_des = _wrap(theta_ref - th) / cfg.heading_length
             else:
                 k_des = -s * 0.5 * self.kappa_plan  # lost the boundary: turn back toward it
-            k = self._ramp(k_prev, k_des, ds)
+            k = self._ramp(k_prev, k_des)
             x, y, th = _advance(x, y, th, k, ds)
             xs.append(x)
             ys.append(y)
