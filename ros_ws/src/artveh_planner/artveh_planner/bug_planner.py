@@ -869,33 +869,41 @@ class BugPlanner:
         need = min(cfg.footprint_clearance, c_now - 1e-3)
 
         following = self._behaviour == "boundary_following" and self._terminal is None
-        # While following, the Paper D path only feeds the leave rule, which rejects it once
-        # step 3 fires (so it is cut there) or when the straight run to the goal gains nothing
-        # (so it is screened only when that run gains).
-        paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree, stop_at_avoidance=following)
-        paper_cut = following and paper.avoided >= 0
         follow: Rollout | None = None
         fan: list[Rollout] | None = None
+        paper: Rollout | None = None
         leave_gain = False
         # The escape circle depends on the end state alone. Without one the fallback fan is
         # needed whatever the screen says, so it joins the same batched screen.
         if following:
+            # The Paper D path only feeds the leave rule here, which needs the straight run to
+            # the goal to gain (tested first, without the path), step 3 silent (so the path is
+            # cut where it fires) and the path clear (screened only then).
+            leave_gain = self._leave_gains(x, y, min(self._follow_best, dgoal), dgoal, pts)
+            if leave_gain:
+                paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree, stop_at_avoidance=True)
+                leave_gain = paper.avoided < 0
+            else:
+                # Keep the goal-in-turning-circle hysteresis the path's first step would update.
+                beta = _wrap(math.atan2(cfg.goal_y - y, cfg.goal_x - x) - th)
+                self._goal_straight = self._goal_in_turn_circle(x, y, th, beta, self._goal_straight)
             follow = self._rollout_follow(x, y, th, g, k0, ds, n_steps, pts)
-            leave_gain = not paper_cut and self._leave_gains(x, y, min(self._follow_best, dgoal), dgoal, pts)
             self._escape_check([follow], tree, need)
             if not follow.escape:
                 fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
             self._screen(([paper] if leave_gain else []) + [follow] + (fan or []), tree, need, ds)
         else:
+            paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
             self._escape_check([paper], tree, need)
             if not paper.escape:
                 fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
             self._screen([paper] + (fan or []), tree, need, ds)
         reason = ""
-        blocked_goalward = not paper.safe
 
         # ----- behaviour switching (loops, boundary following, leaving)
         if self._behaviour == "motion_to_goal":
+            assert paper is not None
+            blocked_goalward = not paper.safe
             if blocked_goalward and not self._episode:
                 self._start_episode(x, y, th, dgoal, pts, labels, paper)
                 if self._behaviour == "boundary_following":
@@ -912,7 +920,7 @@ class BugPlanner:
                 reason = f"no progress toward the goal in {self.stall_distance:.0f} m"
         else:
             self._follow_best = min(self._follow_best, dgoal)
-            if leave_gain and paper.safe:
+            if leave_gain and paper is not None and paper.safe:
                 self._behaviour = "motion_to_goal"
                 self._episode, self._side, self._clear_count = False, 0, 0
                 self._follow_start = None
@@ -939,11 +947,12 @@ class BugPlanner:
             return self._finish(chosen, "avoiding", reason, x, y, th, g, ds, pts, tree, need, dgoal)
         else:
             if following:  # left the boundary, or the loop closed, on this tick
-                if paper_cut:  # the whole Paper D path is published
+                if paper is None or paper.avoided >= 0:  # not made, or cut: the whole path is published
                     paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree)
-                if paper_cut or not leave_gain:  # not screened yet
+                if not leave_gain:  # not screened yet
                     self._screen([paper], tree, need, ds)
                 self._escape_check([paper], tree, need)
+            assert paper is not None
             primary = paper
             mode = "avoiding" if (self._episode or paper.avoided >= 0) else "driving"
         chosen = primary
