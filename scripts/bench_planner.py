@@ -6,7 +6,10 @@ vehicle + :class:`artveh_sim.ray_cast.RangeSensor` with 360 beams) on a navigati
 then replays those inputs into a fresh planner several times and times every
 :meth:`BugPlanner.update` call (scan ingestion, clustering, planning, smoothing, checks).
 The replay isolates the planner from the simulation's cost; the best of the repetitions
-is reported per call to suppress scheduling noise from other processes. Target: p99 <= 2 ms.
+is reported per call to suppress scheduling noise from other processes. Before the replay
+the objects already made are frozen for the garbage collector, as every node does after
+start-up (``artveh_ros.run_node``), so that its full passes do not scan the recording.
+Target: p99 <= 2 ms.
 
     scripts/bench_planner.py [SCENARIO.yaml ...] [--repeat N] [--duration S]
 
@@ -15,6 +18,7 @@ Without a scenario it uses the shipped ``u_trap.yaml`` and ``paper_d_fig9_a.yaml
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import time
 from pathlib import Path
@@ -109,7 +113,12 @@ def main(argv: list[str] | None = None) -> int:
     for path in paths:
         ticks, params, cfg, outcome = record(path, args.duration)
         n_pts = int(np.mean([len(tk[3]) for tk in ticks]))
+        # As in the nodes (artveh_ros.run_node): objects made before the run are frozen, so the
+        # collector's full passes do not scan the recording (a benchmark artefact, ~5% of p99).
+        gc.collect()
+        gc.freeze()
         wall, cpu = replay(ticks, params, cfg, args.repeat)
+        gc.unfreeze()
         allw.append(wall * 1e3)
         allc.append(cpu * 1e3)
         print(line(f"{Path(path).name} ({len(ticks)} updates, {outcome}, {n_pts} returns/scan on average)",

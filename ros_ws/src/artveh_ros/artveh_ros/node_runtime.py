@@ -9,6 +9,7 @@ ignores SIGINT, so it is not used.)
 
 from __future__ import annotations
 
+import gc
 import sys
 from typing import Any, Callable
 
@@ -73,6 +74,10 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         executor = SingleThreadedExecutor()
         node = factory()
         executor.add_node(node)
+        # Start-up objects (modules, the node, its scenario) live as long as the process: frozen,
+        # the cyclic collector's full passes scan only what the run allocates.
+        gc.collect()
+        gc.freeze()
         executor.spin()
     except ArtvehError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
