@@ -100,6 +100,12 @@ Replanning happens every ``update_period`` (T); between updates the last plan is
 triggers an immediate replan. Waypoints are ``V T`` apart and the horizon is the longer of
 ``lookahead_steps`` waypoints and the sensing range (nothing beyond it is known). Unknown
 space is treated as free (as every Bug algorithm does).
+
+Cost: work that cannot change the plan is skipped, so an update stays within ~2 ms
+(``scripts/bench_planner.py``). While following, the Paper D rollout is made only when the
+straight run toward the goal gains (the leave rule's first test) and is cut where step 3
+fires; a rollout without an escape circle sends the fallback fan to the same batched disc
+screen; the exact footprint check sees only the points near the states that need it.
 """
 from __future__ import annotations
 
