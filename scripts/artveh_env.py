@@ -27,8 +27,9 @@ VENV_PYTHON = ROOT / ".venv" / "bin" / "python"
 INSTALL = ROOT / "ros_ws" / "install"
 _MARK = "ARTVEH_ENV"
 
-# Domain ids 1..99 are leased to runs; 100..232 are left to in-process unit tests.
-_DOMAIN_RANGE = range(1, 100)
+# Domain ids 1..99 are leased to runs, 100..232 to in-process tests (conftest.py).
+RUN_DOMAINS = range(1, 100)
+TEST_DOMAINS = range(100, 233)
 _LOCK_DIR = Path(os.environ.get("ARTVEH_LOCK_DIR", "/tmp/artveh-domains"))
 
 
@@ -98,17 +99,17 @@ class DomainLease:
         self.release()
 
 
-def lease_domain_id() -> DomainLease:
-    """Reserve a domain id no other artveh run on this machine is using.
+def try_lease_domain_id(ids: Sequence[int]) -> DomainLease | None:
+    """Reserve one of ``ids`` that no other artveh process on this machine holds.
 
     Returns:
-        The lease; the id stays reserved while the lease is open, even across a crash of
-        the holder (the kernel drops the flock).
+        The lease (the id stays reserved while it is open, even across a crash of the
+        holder: the kernel drops the flock), or None when every id is taken.
     """
     _LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    ids = list(_DOMAIN_RANGE)
-    random.shuffle(ids)
-    for domain_id in ids:
+    order = list(ids)
+    random.shuffle(order)
+    for domain_id in order:
         handle = open(_LOCK_DIR / f"{domain_id}.lock", "w")
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -116,8 +117,16 @@ def lease_domain_id() -> DomainLease:
             handle.close()
             continue
         return DomainLease(domain_id, handle)
-    fail("no free ROS_DOMAIN_ID in 1..99 (too many concurrent runs)", 3)
-    raise AssertionError  # unreachable
+    return None
+
+
+def lease_domain_id() -> DomainLease:
+    """Reserve a run's domain id (1..99); exits with a one-line error when none is free."""
+    lease = try_lease_domain_id(RUN_DOMAINS)
+    if lease is None:
+        fail(f"no free ROS_DOMAIN_ID in {RUN_DOMAINS.start}..{RUN_DOMAINS.stop - 1} (too many concurrent runs)", 3)
+        raise AssertionError  # unreachable
+    return lease
 
 
 def executable_command(package: str, executable: str, args: Sequence[str] = ()) -> list[str]:

@@ -1,48 +1,20 @@
 """Helpers of the bag, recorder and analysis tests (imported by them; not a pytest conftest).
 
-* :func:`ros_domain` fixture: a private ROS_DOMAIN_ID in 200..230 (flock'ed, so parallel
-  test processes never share one) with localhost-only discovery, set before rclpy.init.
 * :class:`Msgs`: builders of the standard messages as rosbags objects, serialised to CDR.
 * :func:`write_run_bag`: a synthetic run bag (every topic of the table) from a trajectory.
 """
 from __future__ import annotations
 
-import fcntl
 import math
-import os
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 
-from artveh_sim.bag_writer import Rosbag2McapWriter, jazzy_typestore, make_qos
+from artveh_sim.bag_writer import DEFAULT_TOPICS, LATCHED_TOPICS, Rosbag2McapWriter, jazzy_typestore, make_qos
 
 NS = 1_000_000_000
-_LOCK_DIR = Path(os.environ.get("ARTVEH_LOCK_DIR", "/tmp/artveh-domains"))
-
-
-@pytest.fixture
-def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
-    """A ROS_DOMAIN_ID of 200..230 held for the test, localhost-only discovery."""
-    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    for did in range(200, 231):
-        handle = open(_LOCK_DIR / f"{did}.lock", "w")  # noqa: SIM115
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        monkeypatch.setenv("ROS_DOMAIN_ID", str(did))
-        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        monkeypatch.delenv("ROS_STATIC_PEERS", raising=False)
-        try:
-            yield did
-        finally:
-            handle.close()
-        return
-    pytest.skip("no free ROS_DOMAIN_ID in 200..230")
 
 
 class Msgs:
@@ -124,22 +96,6 @@ class Msgs:
         return self.T["visualization_msgs/msg/MarkerArray"]([])
 
 
-TYPES = {
-    "/clock": "rosgraph_msgs/msg/Clock",
-    "/vehicle/odom": "nav_msgs/msg/Odometry",
-    "/vehicle/joint_states": "sensor_msgs/msg/JointState",
-    "/vehicle/slip": "geometry_msgs/msg/Vector3Stamped",
-    "/vehicle/footprint": "geometry_msgs/msg/PolygonStamped",
-    "/vehicle/cmd_articulation": "sensor_msgs/msg/JointState",
-    "/scan": "sensor_msgs/msg/LaserScan",
-    "/planner/path": "nav_msgs/msg/Path",
-    "/planner/status": "diagnostic_msgs/msg/DiagnosticArray",
-    "/converter/error_state": "geometry_msgs/msg/Vector3Stamped",
-    "/mpc/mode": "std_msgs/msg/Int32",
-    "/mpc/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-    "/world/markers": "visualization_msgs/msg/MarkerArray",
-    "/plant/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-}
 
 
 def circle_scenario(radius: float = 10.0, center: tuple[float, float] = (0.0, 10.0), *, name: str = "synth_circle",
@@ -208,9 +164,9 @@ def write_run_bag(
         if scenario is not None:
             w.attach_scenario(scenario)
         q = [make_qos(depth=50)]
-        for topic, typ in TYPES.items():
+        for topic, typ in DEFAULT_TOPICS.items():
             w.add_topic(topic, typ, [make_qos(depth=1, durability="transient_local")]
-                        if topic in ("/world/markers",) else q)
+                        if topic in LATCHED_TOPICS else q)
         w.write("/world/markers", m.cdr(m.markers()), 0)
         w.write("/planner/path", m.cdr(m.path(0, [[0, 0], [1, 0]])), 0)
 

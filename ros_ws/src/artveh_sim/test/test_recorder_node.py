@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest_bag import NS, circle_scenario, ros_domain  # noqa: F401 - fixture
+from conftest_bag import NS, circle_scenario
 
 from artveh_sim.analysis import load_run
 from artveh_sim.analysis.bag_reader import read_raw_bag
@@ -51,7 +51,7 @@ def _spin_until(ex: SingleThreadedExecutor, cond: Callable[[], bool], timeout: f
 
 
 @pytest.fixture
-def context(ros_domain: int) -> Iterator[object]:  # noqa: F811
+def context(ros_domain: int) -> Iterator[object]:
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=ros_domain)
     try:
@@ -230,7 +230,7 @@ def test_recorder_process_closes_bag_on_signal(context: object, tmp_path: Path, 
         assert reader.message_count == 100
 
 
-def test_recorder_process_rejects_non_empty_output(ros_domain: int, tmp_path: Path) -> None:  # noqa: F811
+def test_recorder_process_rejects_non_empty_output(ros_domain: int, tmp_path: Path) -> None:
     (tmp_path / "bag").mkdir()
     (tmp_path / "bag" / "keep.txt").write_text("x")
     proc = _start_recorder(tmp_path / "bag")
