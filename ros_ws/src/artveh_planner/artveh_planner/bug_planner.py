@@ -943,10 +943,7 @@ class BugPlanner:
                 self._escape_check([follow], tree, need)
             chosen = follow
             if not (follow.safe and follow.escape):
-                if fan is None:
-                    fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
-                    self._screen(fan, tree, need, ds)
-                self._escape_check([r for r in fan if r.safe], tree, need)
+                fan = self._fallback_fan(fan, x, y, th, g, k0, ds, n_steps, tree, need)
                 chosen = self._pick_follow(fan, follow)
             if not reason:
                 reason = "following the boundary" if chosen.safe else "no clear candidate"
@@ -963,10 +960,7 @@ class BugPlanner:
             mode = "avoiding" if (self._episode or paper.avoided >= 0) else "driving"
         chosen = primary
         if not (primary.safe and primary.escape):
-            if fan is None:
-                fan = self._rollout_fan(x, y, th, g, k0, ds, n_steps)
-                self._screen(fan, tree, need, ds)
-            self._escape_check([r for r in fan if r.safe], tree, need)
+            fan = self._fallback_fan(fan, x, y, th, g, k0, ds, n_steps, tree, need)
             with_escape = [r for r in fan if r.safe and r.escape]
             if with_escape:
                 chosen = self._pick(with_escape, primary, x, y)
@@ -985,6 +979,15 @@ class BugPlanner:
             reason = "Paper D step 3 active" if paper.avoided >= 0 else ""
 
         return self._finish(chosen, mode, reason, x, y, th, g, ds, pts, tree, need, dgoal)
+
+    def _fallback_fan(self, fan: list[Rollout] | None, x: float, y: float, th: float, g: float, k0: float,
+                      ds: float, n: int, tree: cKDTree | None, need: float) -> list[Rollout]:
+        """The fallback fan screened (made now unless it already is) with its clear members' escape circles."""
+        if fan is None:
+            fan = self._rollout_fan(x, y, th, g, k0, ds, n)
+            self._screen(fan, tree, need, ds)
+        self._escape_check([r for r in fan if r.safe], tree, need)
+        return fan
 
     def _finish(self, chosen: Rollout, mode: str, reason: str, x: float, y: float, th: float, g: float,
                 ds: float, pts: NDArray[np.float64], tree: cKDTree | None, need: float, dgoal: float) -> PlanResult:
