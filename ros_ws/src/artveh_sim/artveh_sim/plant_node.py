@@ -132,6 +132,11 @@ class PlantNode(ArtvehNode):
 
     # ------------------------------------------------------------------ publishing
     def _publish_state(self) -> None:
+        # /clock first: everything the nodes answer for this tick is then sent after it (the
+        # recorder logs headerless messages at the /clock current when they were sent). Then
+        # what the next hop needs (slip, articulation, odometry, on which nodes trigger), then
+        # what only the recorder and the orchestrator read: a polygon or a DiagnosticArray
+        # costs rclpy about a millisecond to convert, off the critical path there.
         m: Measurement = self.sim.measurement
         stamp = set_stamp(Time(), m.stamp_ns)
         self.pub_clock.publish(Clock(clock=stamp))
@@ -146,13 +151,6 @@ class PlantNode(ArtvehNode):
         joint.name, joint.position, joint.velocity = ["articulation"], [float(m.state[3])], [m.gamma_dot]
         self.pub_joint.publish(joint)
 
-        fp = PolygonStamped()
-        fp.header.stamp, fp.header.frame_id = stamp, "map"
-        fp.polygon.points = [Point32(x=float(x), y=float(y)) for x, y in self.sim.footprint_outline()]
-        self.pub_footprint.publish(fp)
-
-        self.pub_diag.publish(self._diagnostics(m, stamp))
-
         odom = Odometry()
         odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "map", "front_body"
         odom.pose.pose.position.x, odom.pose.pose.position.y = float(m.state[0]), float(m.state[1])
@@ -160,6 +158,12 @@ class PlantNode(ArtvehNode):
         odom.twist.twist.linear.x, odom.twist.twist.angular.z = m.speed, m.heading_rate
         self.pub_odom.publish(odom)
         self.last_publish_wall = time.monotonic()
+
+        fp = PolygonStamped()
+        fp.header.stamp, fp.header.frame_id = stamp, "map"
+        fp.polygon.points = [Point32(x=float(x), y=float(y)) for x, y in self.sim.footprint_outline()]
+        self.pub_footprint.publish(fp)
+        self.pub_diag.publish(self._diagnostics(m, stamp))
 
     def _diagnostics(self, m: Measurement, stamp: Time) -> DiagnosticArray:
         status = DiagnosticStatus(name="plant", hardware_id="artveh_sim")
