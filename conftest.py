@@ -4,14 +4,20 @@
   (flock'ed: no other test or run on this machine uses it meanwhile), with localhost-only
   discovery, set in the environment before anything initialises rclpy.
 * ``ros``: rclpy initialised on that domain for the test, shut down afterwards.
+* ``spin_until``: spins a test's executor until a condition holds or a timeout passes.
 """
 from __future__ import annotations
 
-from collections.abc import Iterator
+import time
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING
 
 import pytest
 
 import artveh_env
+
+if TYPE_CHECKING:
+    from rclpy.executors import Executor
 
 
 @pytest.fixture
@@ -37,3 +43,20 @@ def ros(ros_domain: int) -> Iterator[int]:
         yield ros_domain
     finally:
         rclpy.try_shutdown()
+
+
+def _spin_until(executor: Executor, cond: Callable[[], object], timeout: float = 10.0) -> bool:
+    """Spin ``executor`` (0.05 s per turn) until ``cond()`` is true after a turn: True; or
+    until ``timeout`` [s] of wall time has passed: False."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+        if cond():
+            return True
+    return False
+
+
+@pytest.fixture
+def spin_until() -> Callable[..., bool]:
+    """``spin_until(executor, cond, timeout=10.0) -> bool`` (see :func:`_spin_until`)."""
+    return _spin_until

@@ -3,7 +3,7 @@
 Used by ``scripts/reproduce_thesis.py`` (which runs the scenarios) and by the tests (which
 feed it synthetic bags). Everything here reads bags through the analysis library
 (:mod:`artveh_sim.analysis`: ``load_run``, ``compute_metrics``, ``tracking_errors``,
-``clearances``, ``path_length``, ``fig_navigation``) and the model library
+``clearances``, ``path_length``, ``fig_navigation``, ``finish_map``) and the model library
 (:func:`artveh_model.metrics.positioning_error_ratio`). What the analysis library lacks is
 written here and named as such in the report:
 
@@ -895,18 +895,10 @@ def _slip_color(deg: float) -> str:
     return _SLIP_COLORS.get(float(deg), "tab:purple")
 
 
-def _finish_map(ax: Any, title: str) -> None:
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(title)
-
-
 def fig_slip_paths(curve: str, runs: Mapping[float, Any]) -> Figure:
     """Paper A Figs 4-5: both bodies' paths at each slip angle (front solid, rear dashed)."""
+    from artveh_sim.analysis.figures import finish_map
+
     fig = _figure(8, 7.5)
     ax = fig.add_subplot()
     for deg in sorted(runs):
@@ -918,8 +910,8 @@ def fig_slip_paths(curve: str, runs: Mapping[float, Any]) -> Figure:
         ax.plot(r.odom.x[-1], r.odom.y[-1], "o", color=c, ms=5)
     first = runs[min(runs)]
     ax.plot(first.odom.x[0], first.odom.y[0], "k^", ms=9, label="start (all runs)")
-    _finish_map(ax, f"Paper A Fig {4 if curve == 'S-curve' else 5}: {curve}, open loop, slip alpha = beta "
-                    "(dots: end points)")
+    finish_map(ax, f"Paper A Fig {4 if curve == 'S-curve' else 5}: {curve}, open loop, slip alpha = beta "
+                   "(dots: end points)")
     return fig
 
 
@@ -1014,6 +1006,8 @@ def _draw_order(recs: Sequence[RunRecord]) -> list[tuple[int, RunRecord]]:
 
 def fig_tracking_paths(paper: str, recs: Sequence[RunRecord]) -> Figure:
     """Papers B/C Fig 5: reference and both bodies' paths, switching vs single."""
+    from artveh_sim.analysis.figures import finish_map
+
     fig = _figure(8, 8)
     ax = fig.add_subplot()
     sc = recs[0].run.scenario
@@ -1028,7 +1022,7 @@ def fig_tracking_paths(paper: str, recs: Sequence[RunRecord]) -> Figure:
         ax.plot(rear[:, 0], rear[:, 1], ":", color=c, lw=0.8, alpha=0.7, label=f"{_ctrl_label(rec)}: rear body P2")
     r0 = recs[0].run
     ax.plot(r0.odom.x[0], r0.odom.y[0], "k^", ms=9, label="start")
-    _finish_map(ax, f"Paper {paper} Fig 5: circle tracking, switching vs single MPC")
+    finish_map(ax, f"Paper {paper} Fig 5: circle tracking, switching vs single MPC")
     return fig
 
 
@@ -1131,6 +1125,7 @@ _RUN_COLORS = ["tab:blue", "tab:green", "tab:purple", "tab:brown", "tab:cyan", "
 def fig_arena(title: str, recs: Sequence[RunRecord], legend_extra: Callable[[RunRecord], str] | None = None) -> Figure:
     """Paper D: one arena with every run in it: obstacles, sensed points, both bodies' paths,
     starts (with heading), goals and the d_min circle at each run's closest approach."""
+    from artveh_sim.analysis.figures import finish_map
     from artveh_sim.analysis.metrics import clearances
 
     fig = _figure(9, 9)
@@ -1165,7 +1160,7 @@ def fig_arena(title: str, recs: Sequence[RunRecord], legend_extra: Callable[[Run
         if sc is not None and sc.goal is not None:
             ax.plot(sc.goal.x, sc.goal.y, "*", color=c, mec="k", ms=15, label="goal" if i == 0 else None)
     ax.plot([], [], "k--", lw=1.0, label="d_min circle at closest approach")
-    _finish_map(ax, title)
+    finish_map(ax, title)
     return fig
 
 

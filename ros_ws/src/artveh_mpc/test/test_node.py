@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-import time
+from functools import partial
 from pathlib import Path as FsPath
 
 import pytest
@@ -47,9 +47,10 @@ def diag_values(arr: DiagnosticArray) -> dict[str, str]:
 class Harness:
     """Plays the plant and the converter; records what the MPC node publishes."""
 
-    def __init__(self, mpc: MpcNode) -> None:
+    def __init__(self, mpc: MpcNode, spin_until) -> None:
         self.node = rclpy.create_node("mpc_test_harness")
         self.executor = SingleThreadedExecutor()
+        self.spin_until = partial(spin_until, self.executor)  # (cond, timeout=10.0) -> bool
         self.executor.add_node(mpc)
         self.executor.add_node(self.node)
         self.cmds: list[JointState] = []
@@ -64,14 +65,6 @@ class Harness:
         self.pub_joint = self.node.create_publisher(JointState, "/vehicle/joint_states", QOS)
         self.pub_slip = self.node.create_publisher(Vector3Stamped, "/vehicle/slip", QOS)
         self.pub_err = self.node.create_publisher(Vector3Stamped, "/converter/error_state", QOS)
-
-    def spin_until(self, cond, timeout: float = 10.0) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-            if cond():
-                return True
-        return False
 
     def wait_matched(self) -> None:
         pubs = [self.pub_odom, self.pub_joint]
@@ -126,9 +119,9 @@ def make_node(path: str, override: str = "") -> MpcNode:
                                         Parameter("mode_override", value=override)])
 
 
-def test_mpc_answers_every_tick_with_its_stamp(ros, tmp_path):
+def test_mpc_answers_every_tick_with_its_stamp(ros, tmp_path, spin_until):
     mpc = make_node(write_scenario(tmp_path, {"type": "switching", "table": "paper_c"}))
-    h = Harness(mpc)
+    h = Harness(mpc, spin_until)
     try:
         h.wait_matched()
         for k in range(4):
@@ -154,9 +147,9 @@ def test_mpc_answers_every_tick_with_its_stamp(ros, tmp_path):
         h.close(mpc)
 
 
-def test_nan_error_state_gives_a_safe_command_then_a_normal_solve(ros, tmp_path):
+def test_nan_error_state_gives_a_safe_command_then_a_normal_solve(ros, tmp_path, spin_until):
     mpc = make_node(write_scenario(tmp_path, {"type": "switching", "table": "paper_c"}))
-    h = Harness(mpc)
+    h = Harness(mpc, spin_until)
     try:
         h.wait_matched()
         ns0 = h.tick(0)
@@ -177,9 +170,9 @@ def test_nan_error_state_gives_a_safe_command_then_a_normal_solve(ros, tmp_path)
         h.close(mpc)
 
 
-def test_resent_tick_is_answered_again(ros, tmp_path):
+def test_resent_tick_is_answered_again(ros, tmp_path, spin_until):
     mpc = make_node(write_scenario(tmp_path, {"type": "single", "table": "paper_c", "index": 2}))
-    h = Harness(mpc)
+    h = Harness(mpc, spin_until)
     try:
         h.wait_matched()
         ns = h.tick(0)
@@ -195,13 +188,13 @@ def test_resent_tick_is_answered_again(ros, tmp_path):
         h.close(mpc)
 
 
-def test_open_loop_publishes_the_schedule(ros, tmp_path):
+def test_open_loop_publishes_the_schedule(ros, tmp_path, spin_until):
     ctrl = {"type": "open_loop", "articulation_rate": [{"t": 0.0, "value": 0.04}, {"t": 0.5, "value": -0.02}]}
     data = {"name": "ol", "duration": 10.0, "speed": 1.0, "controller": ctrl}
     path = tmp_path / "ol.yaml"
     path.write_text(yaml.safe_dump(data))
     mpc = make_node(str(path))
-    h = Harness(mpc)
+    h = Harness(mpc, spin_until)
     try:
         h.wait_matched()
         got = []

@@ -30,15 +30,16 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
 
+from .checked_inputs import CheckedInputNode
 from .converter_core import PathErrorTracker, TrackerConfig
-from artveh_model.messages import joint_articulation, odom_state, path_points
+from artveh_model.messages import path_points
 
 _KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 
 
-class ConverterNode(ArtvehNode):
+class ConverterNode(CheckedInputNode):
     """Publishes [e_d, e_h, e_c] of the front body against the planner's path."""
 
     def __init__(self, **kwargs) -> None:
@@ -65,7 +66,6 @@ class ConverterNode(ArtvehNode):
         self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
         self.create_subscription(Path, "/planner/path", self._on_path,
                                  STATE_QOS if self.path_per_tick else LATCHED_QOS)
-        self.rejected = 0
         self.answered_ns: int | None = None
         self.cached: Vector3Stamped | None = None
         self.waiting: dict | None = None  # reference mode: a complete tick waiting for the path
@@ -73,27 +73,15 @@ class ConverterNode(ArtvehNode):
             f"converter ready: {'navigation (path per tick)' if self.path_per_tick else 'reference (latched path)'}")
 
     # ------------------------------------------------------------------ callbacks
-    def _reject(self, what: str) -> None:
-        self.rejected += 1
-        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
-
     def _on_odom(self, msg: Odometry) -> None:
-        state = odom_state(msg)
+        state = self._odom_state(msg)
         if state is None:
-            self._reject("odometry with NaN/inf")
             return
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns and self.cached is not None:
             self.pub.publish(self.cached)  # a re-sent tick: answer again
             return
         self._add("odom", ns, (state, msg.header.stamp))
-
-    def _on_joint(self, msg: JointState) -> None:
-        gamma = joint_articulation(msg)
-        if gamma is None:
-            self._reject("joint state without a finite 'articulation' position")
-            return
-        self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
 
     def _on_path(self, msg: Path) -> None:
         pts = path_points(msg)

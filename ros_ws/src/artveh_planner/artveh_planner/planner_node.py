@@ -40,11 +40,12 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
 
 from .bug_planner import BugPlanner, config_from_scenario
+from .checked_inputs import CheckedInputNode
 from .converter_core import PathErrorTracker
-from artveh_model.messages import joint_articulation, odom_state, scan_points_map
+from artveh_model.messages import scan_points_map
 
 def _fmt(v) -> str:
     if isinstance(v, bool):
@@ -72,7 +73,7 @@ def make_path_msg(points, stamp, frame_id: str = "map") -> Path:
     return msg
 
 
-class PlannerNode(ArtvehNode):
+class PlannerNode(CheckedInputNode):
     """Publishes the path to follow and the planner's status."""
 
     def __init__(self, **kwargs) -> None:
@@ -84,7 +85,6 @@ class PlannerNode(ArtvehNode):
             raise ArtvehError("parameter scenario_file is required")
         self.scenario = load_scenario(path)
         self.navigation = self.scenario.goal is not None
-        self.rejected = 0
         self.answered_ns: int | None = None
         self.cached: tuple[Path | None, DiagnosticArray] | None = None
         self.pub_status = self.create_publisher(DiagnosticArray, "/planner/status", STATE_QOS)
@@ -109,10 +109,6 @@ class PlannerNode(ArtvehNode):
             f"scenario '{self.scenario.name}'")
 
     # ------------------------------------------------------------------ helpers
-    def _reject(self, what: str) -> None:
-        self.rejected += 1
-        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
-
     def _status(self, stamp, mode: str, values: dict) -> DiagnosticArray:
         arr = DiagnosticArray()
         arr.header.stamp = stamp
@@ -128,9 +124,8 @@ class PlannerNode(ArtvehNode):
 
     # ------------------------------------------------------------------ callbacks
     def _on_odom(self, msg: Odometry) -> None:
-        state = odom_state(msg)
+        state = self._odom_state(msg)
         if state is None:
-            self._reject("odometry with NaN/inf")
             return
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns and self.cached is not None:
@@ -143,13 +138,6 @@ class PlannerNode(ArtvehNode):
             self._reference_status(msg.header.stamp, ns, state)
             return
         self._add("odom", ns, (state, msg.header.stamp))
-
-    def _on_joint(self, msg: JointState) -> None:
-        gamma = joint_articulation(msg)
-        if gamma is None:
-            self._reject("joint state without a finite 'articulation' position")
-            return
-        self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
 
     def _on_scan(self, msg: LaserScan) -> None:
         ns = stamp_to_ns(msg.header.stamp)

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-import time
+from functools import partial
 from pathlib import Path as FsPath
 
 import pytest
@@ -45,9 +45,10 @@ def write_scenario(tmp_path: FsPath, **extra) -> str:
 class Harness:
     """A test node that plays the plant and records what the nodes under test publish."""
 
-    def __init__(self, nodes) -> None:
+    def __init__(self, nodes, spin_until) -> None:
         self.node = rclpy.create_node("harness")
         self.executor = SingleThreadedExecutor()
+        self.spin_until = partial(spin_until, self.executor)  # (cond, timeout=10.0) -> bool
         for n in [*nodes, self.node]:
             self.executor.add_node(n)
         self.errors: list[Vector3Stamped] = []
@@ -59,14 +60,6 @@ class Harness:
         self.pub_joint = self.node.create_publisher(JointState, "/vehicle/joint_states", STATE_QOS)
         self.pub_scan = self.node.create_publisher(LaserScan, "/scan", STATE_QOS)
         self.pub_path = self.node.create_publisher(Path, "/planner/path", STATE_QOS)
-
-    def spin_until(self, cond, timeout: float = 10.0) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-            if cond():
-                return True
-        return False
 
     def wait_matched(self, pub, count: int = 1) -> None:
         assert self.spin_until(lambda: pub.get_subscription_count() >= count), "no subscriber matched"
@@ -106,11 +99,11 @@ def values(status: DiagnosticArray) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.status[0].values}
 
 
-def test_reference_mode_planner_and_converter(ros, tmp_path) -> None:
+def test_reference_mode_planner_and_converter(ros, tmp_path, spin_until) -> None:
     scen = write_scenario(tmp_path, reference={"type": "circle", "center": [0.0, 0.0], "radius": 10.0})
     params = [Parameter("scenario_file", value=scen)]
     conv = ConverterNode(parameter_overrides=params)
-    h = Harness([conv])
+    h = Harness([conv], spin_until)
     try:
         h.wait_matched(h.pub_odom)
         # The tick completes before the path exists: the converter waits for the path.
@@ -154,10 +147,10 @@ def test_reference_mode_planner_and_converter(ros, tmp_path) -> None:
         conv.destroy_node()
 
 
-def test_reference_mode_open_path_reports_remaining_length(ros, tmp_path) -> None:
+def test_reference_mode_open_path_reports_remaining_length(ros, tmp_path, spin_until) -> None:
     scen = write_scenario(tmp_path, reference={"type": "waypoints", "points": [[10.0, 0.0], [10.0, 30.0]]})
     planner = PlannerNode(parameter_overrides=[Parameter("scenario_file", value=scen)])
-    h = Harness([planner])
+    h = Harness([planner], spin_until)
     paths: list[Path] = []
     h.node.create_subscription(Path, "/planner/path", paths.append, LATCHED_QOS)
     try:
@@ -172,11 +165,11 @@ def test_reference_mode_open_path_reports_remaining_length(ros, tmp_path) -> Non
         planner.destroy_node()
 
 
-def test_converter_navigation_mode_waits_for_path_of_the_tick(ros, tmp_path) -> None:
+def test_converter_navigation_mode_waits_for_path_of_the_tick(ros, tmp_path, spin_until) -> None:
     scen = write_scenario(tmp_path, goal={"x": 50.0, "y": 0.0})
     conv = ConverterNode(parameter_overrides=[Parameter("scenario_file", value=scen),
                                               Parameter("path_per_tick", value=True)])
-    h = Harness([conv])
+    h = Harness([conv], spin_until)
     try:
         h.wait_matched(h.pub_odom)
         h.wait_matched(h.pub_path)
@@ -223,13 +216,13 @@ def scan_msg(ns: int, ranges) -> LaserScan:
     return m
 
 
-def test_navigation_mode_planner_and_converter_answer_each_tick(ros, tmp_path) -> None:
+def test_navigation_mode_planner_and_converter_answer_each_tick(ros, tmp_path, spin_until) -> None:
     scen = write_scenario(tmp_path, goal={"x": 30.0, "y": 0.0},
                           initial={"x": 0.0, "y": 0.0, "heading": 0.0})
     planner = PlannerNode(parameter_overrides=[Parameter("scenario_file", value=scen)])
     conv = ConverterNode(parameter_overrides=[Parameter("scenario_file", value=scen),
                                               Parameter("path_per_tick", value=True)])
-    h = Harness([planner, conv])
+    h = Harness([planner, conv], spin_until)
     paths: list[Path] = []
     h.node.create_subscription(Path, "/planner/path", paths.append, STATE_QOS)
     try:

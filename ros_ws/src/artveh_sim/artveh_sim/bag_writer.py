@@ -94,7 +94,8 @@ DEFAULT_TOPICS: dict[str, str] = {
 LATCHED_TOPICS: frozenset[str] = frozenset({"/world/markers", "/planner/path"})
 
 #: Types whose CDR payload starts with a ``builtin_interfaces/Time`` (a std_msgs/Header
-#: first, or rosgraph_msgs/Clock): :func:`cdr_leading_stamp_ns` reads their stamp.
+#: first, or rosgraph_msgs/Clock): :func:`cdr_leading_stamp_ns` reads their stamp, and
+#: :mod:`artveh_sim.analysis.bag_reader` times their series by it (others by log time).
 STAMPED_TYPES: frozenset[str] = frozenset(
     {
         "rosgraph_msgs/msg/Clock",

@@ -42,6 +42,8 @@ from artveh_model.kinematics import rear_pose
 from artveh_model.params import VehicleParams
 from artveh_model.stamps import yaw_of
 
+from ..bag_writer import STAMPED_TYPES  # the types whose series time is their header stamp
+
 __all__ = [
     "BagReadError",
     "DiagnosticSeries",
@@ -59,20 +61,6 @@ _MAGIC = b"\x89MCAP0\r\n"
 _U64 = struct.Struct("<Q")
 _MSG_HEAD = struct.Struct("<HIQQ")
 _NS = 1_000_000_000
-
-STAMPED_TYPES = frozenset(
-    {
-        "rosgraph_msgs/msg/Clock",
-        "nav_msgs/msg/Odometry",
-        "nav_msgs/msg/Path",
-        "sensor_msgs/msg/JointState",
-        "sensor_msgs/msg/LaserScan",
-        "geometry_msgs/msg/Vector3Stamped",
-        "geometry_msgs/msg/PolygonStamped",
-        "geometry_msgs/msg/PoseStamped",
-        "diagnostic_msgs/msg/DiagnosticArray",
-    }
-)
 
 
 class BagReadError(ArtvehError):

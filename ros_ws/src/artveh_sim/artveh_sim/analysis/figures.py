@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon as MplPolygon
@@ -39,6 +40,7 @@ __all__ = [
     "fig_paper_c",
     "fig_paths",
     "fig_tracking",
+    "finish_map",
     "save",
     "write_figures",
     "write_overlay",
@@ -61,6 +63,36 @@ def save(fig: Figure, path: str | os.PathLike[str]) -> Path:
     p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, format="png")
     return p
+
+
+def finish_map(ax: Axes, title: str) -> None:
+    """Finish a map (plan view, x and y in metres): equal aspect scaled to the data, axis
+    labels ``x [m]``/``y [m]``, a light grid, the legend (best place, small) and the title."""
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title)
+
+
+def _finish_time_axes(axs: Sequence[Axes], ylabels: Sequence[str], title: str,
+                      zero_line: bool = False) -> None:
+    """Finish stacked time plots sharing x: ``ylabels[i]`` on ``axs[i]`` (labels beyond the
+    axes unused), ``t [s]`` under the last, a light grid (and a thin line at 0 when
+    ``zero_line``), a legend (upper right, small) on every axis with labelled artists, the
+    title over the first."""
+    for ax, label in zip(axs, ylabels):
+        ax.set_ylabel(label)
+    axs[-1].set_xlabel("t [s]")
+    for ax in axs:
+        ax.grid(True, alpha=0.3)
+        if zero_line:
+            ax.axhline(0.0, color="k", lw=0.5)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper right", fontsize=8)
+    axs[0].set_title(title)
 
 
 def _draw_geometry(ax, geom, **kw) -> None:  # noqa: ANN001
@@ -133,13 +165,7 @@ def fig_paths(run: RunData, footprints: int = 12) -> Figure:
     sc = run.scenario
     if sc is not None and sc.goal is not None:
         ax.plot(sc.goal.x, sc.goal.y, "r*", ms=14, label="goal")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(_title(run, "paths of both bodies"))
+    finish_map(ax, _title(run, "paths of both bodies"))
     return fig
 
 
@@ -160,15 +186,8 @@ def fig_articulation(run: RunData) -> Figure:
     if len(run.slip):
         ax3.plot(run.slip.t, run.slip.beta, label="beta (front)")
         ax3.plot(run.slip.t, run.slip.alpha, label="alpha (rear)")
-    ax1.set_ylabel("gamma [rad]")
-    ax2.set_ylabel("gamma_dot [rad/s]")
-    ax3.set_ylabel("slip [rad]")
-    ax3.set_xlabel("t [s]")
-    for ax in (ax1, ax2, ax3):
-        ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=8)
-    ax1.set_title(_title(run, "articulation and slip"))
+    _finish_time_axes((ax1, ax2, ax3), ("gamma [rad]", "gamma_dot [rad/s]", "slip [rad]"),
+                      _title(run, "articulation and slip"))
     return fig
 
 
@@ -185,15 +204,7 @@ def fig_tracking(run: RunData) -> Figure:
     if len(run.error):
         ax1.plot(run.error.t, run.error.e_d, "--", color="tab:red", lw=0.8, label="e_d (converter)")
         ax2.plot(run.error.t, run.error.e_h, "--", color="tab:red", lw=0.8, label="e_h (converter)")
-    ax1.set_ylabel("e_d [m]")
-    ax2.set_ylabel("e_h [rad]")
-    ax2.set_xlabel("t [s]")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-        ax.axhline(0.0, color="k", lw=0.5)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=8)
-    ax1.set_title(_title(run, "tracking errors"))
+    _finish_time_axes((ax1, ax2), ("e_d [m]", "e_h [rad]"), _title(run, "tracking errors"), zero_line=True)
     return fig
 
 
@@ -206,7 +217,6 @@ def fig_paper_c(run: RunData) -> Figure:
     if len(run.slip):
         axs[1].plot(run.slip.t, run.slip.beta, label="beta (front)")
         axs[1].plot(run.slip.t, run.slip.alpha, label="alpha (rear)")
-        axs[1].legend(loc="upper right", fontsize=8)
     if len(run.mode):
         axs[2].step(run.mode.t, run.mode.mode, where="post", color="tab:red")
         axs[2].yaxis.get_major_locator().set_params(integer=True)
@@ -215,13 +225,8 @@ def fig_paper_c(run: RunData) -> Figure:
         axs[4].plot(run.joints.t, run.joints.gamma_dot, color="tab:green", label="measured")
     if len(run.cmd):
         axs[4].step(run.cmd.t, run.cmd.gamma_dot, where="post", color="k", lw=0.6, alpha=0.6, label="commanded")
-    if axs[4].get_legend_handles_labels()[0]:
-        axs[4].legend(loc="upper right", fontsize=8)
-    for ax, lab in zip(axs, ["v [m/s]", "slip [rad]", "MPC mode", "gamma [rad]", "gamma_dot [rad/s]"]):
-        ax.set_ylabel(lab)
-        ax.grid(True, alpha=0.3)
-    axs[-1].set_xlabel("t [s]")
-    axs[0].set_title(_title(run, "speed, slip, mode, articulation"))
+    _finish_time_axes(axs, ("v [m/s]", "slip [rad]", "MPC mode", "gamma [rad]", "gamma_dot [rad/s]"),
+                      _title(run, "speed, slip, mode, articulation"))
     return fig
 
 
@@ -260,13 +265,7 @@ def fig_navigation(run: RunData, max_points: int = 20000) -> Figure:
     if sc is not None and sc.goal is not None:
         ax.plot(sc.goal.x, sc.goal.y, "r*", ms=15, label="goal")
         ax.add_patch(Circle((sc.goal.x, sc.goal.y), sc.goal.tolerance, fill=False, ec="r", lw=0.8))
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(_title(run, "navigation"))
+    finish_map(ax, _title(run, "navigation"))
     return fig
 
 
@@ -284,13 +283,7 @@ def fig_overlay_paths(runs: Sequence[RunData]) -> Figure:
     for r in runs:
         if len(r.odom):
             ax.plot(r.odom.x, r.odom.y, lw=1.2, label=_label(r))
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title("paths of P1")
+    finish_map(ax, "paths of P1")
     return fig
 
 
@@ -302,18 +295,10 @@ def fig_overlay_series(runs: Sequence[RunData]) -> Figure:
     for r in runs:
         if len(r.joints):
             axs[0].plot(r.joints.t, r.joints.gamma, lw=1.0, label=_label(r))
-    axs[0].set_ylabel("gamma [rad]")
-    if with_ref:
-        for r in with_ref:
-            st, e_d, _ = tracking_errors(r)  # type: ignore[misc]
-            axs[1].plot(st * 1e-9, e_d, lw=1.0, label=_label(r))
-        axs[1].set_ylabel("e_d [m]")
-    for ax in axs:
-        ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=8)
-    axs[-1].set_xlabel("t [s]")
-    axs[0].set_title("runs compared")
+    for r in with_ref:
+        st, e_d, _ = tracking_errors(r)  # type: ignore[misc]
+        axs[1].plot(st * 1e-9, e_d, lw=1.0, label=_label(r))
+    _finish_time_axes(axs, ("gamma [rad]", "e_d [m]"), "runs compared")
     return fig
 
 
