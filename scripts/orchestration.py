@@ -134,6 +134,7 @@ class Progress:
     sim_time: float = 0.0
     last_advance_wall: float = field(default_factory=time.monotonic)
     finished: bool = False
+    end: str = ""  # why the plant finished: "goal" or "duration"
     collision: bool = False
     first_collision_time: float | None = None
     min_clearance_front: float = math.inf
@@ -187,6 +188,7 @@ class _Monitor:
         with self.lock:
             p = self.progress
             p.finished = v.get("finished") == "true"
+            p.end = v.get("end", "")
             p.min_clearance_front = min(p.min_clearance_front, float(v.get("clearance_front", "inf")))
             p.min_clearance_rear = min(p.min_clearance_rear, float(v.get("clearance_rear", "inf")))
             if v.get("collision") == "true" and not p.collision:
@@ -444,7 +446,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             with monitor.lock:
                 p = monitor.progress
                 sim_t, mode = p.sim_time, p.planner_mode
-                finished, collided, stalled = p.finished, p.collision, time.monotonic() - p.last_advance_wall
+                finished, end, collided, stalled = p.finished, p.end, p.collision, time.monotonic() - p.last_advance_wall
             dead = procs.dead()
             if dead:
                 name, rc = dead[0]
@@ -459,8 +461,8 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             if collided and scenario.stop_on_collision:
                 outcome = "collision"
                 break
-            if finished:
-                outcome = "duration"
+            if finished:  # the plant ends a navigation run at the goal tick itself
+                outcome = "goal_reached" if end == "goal" else "duration"
                 break
             if stalled > stall_timeout:
                 failure = f"simulation time stopped at {sim_t:.2f} s for {stall_timeout:.0f} s"

@@ -91,9 +91,27 @@ class PlantSimulator:
         return self.tick * self.period_ns
 
     @property
+    def goal_reached(self) -> bool:
+        """P1 is within the scenario goal's tolerance (the planner's criterion); False without a goal."""
+        goal = self.scenario.goal
+        return goal is not None and math.hypot(goal.x - self.state[0], goal.y - self.state[1]) <= goal.tolerance
+
+    @property
     def finished(self) -> bool:
-        """The scenario's duration has been reached."""
-        return self.stamp_ns >= self.duration_ns
+        """The run is over: its duration has been reached or, navigating, the goal.
+
+        Ending at the goal tick here, where time is owned, makes the end of a navigation run
+        exact: the vehicle (constant speed, it cannot stop) does not coast on while the
+        supervisor reacts to the planner's ``goal_reached``.
+        """
+        return self.stamp_ns >= self.duration_ns or self.goal_reached
+
+    @property
+    def end_reason(self) -> str:
+        """``goal``, ``duration`` or empty (still running)."""
+        if self.goal_reached:
+            return "goal"
+        return "duration" if self.stamp_ns >= self.duration_ns else ""
 
     def _limit_rate(self, gamma_dot: float) -> float:
         rate_max = self.params.max_articulation_rate

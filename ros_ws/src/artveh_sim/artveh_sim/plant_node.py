@@ -172,7 +172,7 @@ class PlantNode(ArtvehNode):
         elif self.stopped:
             status.level, status.message = DiagnosticStatus.WARN, "stopped: no fresh command"
         elif self.sim.finished:
-            status.level, status.message = DiagnosticStatus.OK, "finished"
+            status.level, status.message = DiagnosticStatus.OK, f"finished: {self.sim.end_reason}"
         else:
             status.level, status.message = DiagnosticStatus.OK, "running"
 
@@ -186,6 +186,7 @@ class PlantNode(ArtvehNode):
             KeyValue(key="clearance_front", value=fmt(m.clearance_front)),
             KeyValue(key="clearance_rear", value=fmt(m.clearance_rear)),
             KeyValue(key="finished", value=str(self.sim.finished).lower()),
+            KeyValue(key="end", value=self.sim.end_reason),
             KeyValue(key="rejected_commands", value=str(self.rejected)),
         ]
         arr = DiagnosticArray()

@@ -107,3 +107,23 @@ def test_non_finite_command_is_refused():
     with pytest.raises(ValueError):
         sim.advance(float("nan"))
     assert sim.tick == 0 and np.all(np.isfinite(sim.state))
+
+
+def test_a_navigation_run_ends_at_the_first_tick_within_the_goal_tolerance():
+    # Straight at 1 m/s toward a goal 3.05 m ahead, tolerance 0.5 m: P1 is at x = 0.2 k, so
+    # the first tick within 0.5 m is k = 13 (x = 2.6 m, 0.45 m short); the duration is far.
+    sc = _scenario(initial={"x": 0.0, "y": 0.0, "heading": 0.0, "articulation": 0.0},
+                   goal={"x": 3.05, "y": 0.0, "tolerance": 0.5}, controller={"type": "switching"})
+    sim = PlantSimulator(sc)
+    assert not sim.finished and sim.end_reason == ""
+    while not sim.finished:
+        sim.advance(0.0)
+    assert sim.tick == 13 and sim.end_reason == "goal"
+    assert sim.state[0] == pytest.approx(2.6) and sim.goal_reached
+
+
+def test_without_a_goal_the_run_ends_at_its_duration():
+    sim = PlantSimulator(_scenario(duration=1.0))
+    while not sim.finished:
+        sim.advance(0.0)
+    assert sim.tick == 5 and sim.end_reason == "duration" and not sim.goal_reached
