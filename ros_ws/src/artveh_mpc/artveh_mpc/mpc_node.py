@@ -6,15 +6,16 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
 
 * MPC modes: on ``/converter/error_state`` (k) + ``/vehicle/odom`` (k) + ``/vehicle/slip``
   (k) + ``/vehicle/joint_states`` (k), matched by exact stamp
-  (:class:`artveh_model.sync.StampSync`), it publishes ``/mpc/mode`` (std_msgs/Int32),
-  ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with key-values ``status``,
+  (:class:`artveh_model.sync.StampSync`), it publishes, in this order, ``/mpc/mode``
+  (std_msgs/Int32), ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
+  commanded gamma_dot), ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with key-values ``status``,
   ``status_val``, ``iterations``, ``solve_time_ms`` (wall), ``solve_cpu_ms`` (thread CPU),
   ``slack``, ``fallback_level``, ``mode``, ``stop_requested``, ``switched``,
   ``rejected_inputs``, ``kind``),
   ``/mpc/predicted_path`` (nav_msgs/Path, frame ``map``: the front body over the horizon,
   integrated with ``rk4_step`` from the odometry pose under the planned inputs, speed and
-  slip held), then ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
-  commanded gamma_dot) — all stamped ``t_k``, the command last.
+  slip held), all stamped ``t_k``: the command as early as the headerless mode allows, so
+  the plant integrates while this node converts the slow messages.
 * ``open_loop``: on ``/vehicle/odom`` + ``/vehicle/joint_states`` (k) it commands the scenario's
   ``controller.articulation_rate`` schedule at ``t_k`` (mode 0), so the command path is the
   same topic and node in every run.
@@ -173,7 +174,11 @@ class MpcNode(ArtvehNode):
         if out.level != FallbackLevel.NONE:
             self.get_logger().warn(
                 f"t={t:.1f} s: fallback level {int(out.level)} ({out.result.status})", throttle_duration_sec=1.0)
+        # The mode (headerless: the recorder logs it at the /clock current when it is sent, so
+        # before the plant can advance), the command, then what only the recorder and the
+        # orchestrator read, slow for rclpy to convert: the plant integrates meanwhile.
         self.pub_mode.publish(Int32(data=int(out.mode)))
+        self._command(ns, stamp, out.u)
         self.pub_diag.publish(self._diagnostics(stamp, out))
         if odom is not _REJECTED and math.isfinite(gamma):
             plan = np.array(out.u_plan, dtype=np.float64)
@@ -183,7 +188,6 @@ class MpcNode(ArtvehNode):
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), v, plan, self.params, self.ts,
                                self.ctrl.settings.horizon, b, a)
             self.pub_path.publish(self._path(stamp, pts))
-        self._command(ns, stamp, out.u)
 
     def _answer_open_loop(self, ns: int, done: dict) -> None:
         assert self.open_loop is not None
@@ -191,6 +195,7 @@ class MpcNode(ArtvehNode):
         u = self.open_loop.step(t)
         stamp = set_stamp(Time(), ns)
         self.pub_mode.publish(Int32(data=0))
+        self._command(ns, stamp, u)  # before the diagnostics and the prediction (see _answer_mpc)
         arr = DiagnosticArray()
         arr.header.stamp = stamp
         st = DiagnosticStatus(name="mpc", hardware_id="artveh_mpc", level=DiagnosticStatus.OK,
@@ -207,7 +212,6 @@ class MpcNode(ArtvehNode):
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), odom[3], plan,
                                self.params, self.ts, h)
             self.pub_path.publish(self._path(stamp, pts))
-        self._command(ns, stamp, u)
 
     def _command(self, ns: int, stamp: Time, u: float) -> None:
         if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway

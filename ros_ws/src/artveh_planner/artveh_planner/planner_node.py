@@ -167,10 +167,11 @@ class PlannerNode(CheckedInputNode):
             pts = None
         result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts)
         path_msg = make_path_msg(result.path, stamp)
+        self.pub_path.publish(path_msg)  # the converter waits for it; the status is read only by
+        # the recorder and the orchestrator
         status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
         self.answered_ns = ns
         self.cached = (path_msg, status)
-        self.pub_path.publish(path_msg)
         self.pub_status.publish(status)
 
 
