@@ -381,7 +381,8 @@ class GoalConfig(_Model):
 
     x: float = Field(description="goal x [m]")
     y: float = Field(description="goal y [m]")
-    tolerance: float = Field(0.5, gt=0, description="reached when |P1 - goal| <= tolerance [m]")
+    tolerance: float = Field(0.5, gt=0, description="reached when |P1 - goal| <= tolerance [m]: "
+                             "the plant ends the run at the first such tick")
 
 
 # ----------------------------------------------------------------------------- obstacles
