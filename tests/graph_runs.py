@@ -61,6 +61,25 @@ def read_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     return out
 
 
+def canonical_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    """Messages per topic, in log order, re-serialised by rosbags (Jazzy typestore).
+
+    The middleware's serialiser leaves CDR alignment padding uninitialised, so two equal
+    messages may differ in those bytes; decoding and re-serialising (rosbags zeroes the
+    padding) compares every field and nothing else.
+    """
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with Reader(bag) as reader:
+        for conn, t, raw in reader.messages():
+            msg = ts.deserialize_cdr(raw, conn.msgtype)
+            out.setdefault(conn.topic, []).append((t, bytes(ts.serialize_cdr(msg, conn.msgtype))))
+    return out
+
+
 def topic_types(bag: Path) -> dict[str, str]:
     """Message type of each topic, read with rosbags."""
     from rosbags.rosbag2 import Reader

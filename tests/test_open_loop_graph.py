@@ -9,7 +9,8 @@ import pytest
 
 from artveh_model.kinematics import steady_turn_radius
 from artveh_model.params import VehicleParams
-from graph_runs import SCENARIOS, decode_all, read_messages, run_scenario, topic_types, write_scenario
+from graph_runs import (SCENARIOS, canonical_messages, decode_all, read_messages, run_scenario, topic_types,
+                        write_scenario)
 
 pytestmark = pytest.mark.graph
 
@@ -102,11 +103,12 @@ def test_two_lockstep_runs_give_identical_messages(tmp_path):
     a = run_scenario(sc, tmp_path / "a")
     b = run_scenario(sc, tmp_path / "b")
     assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
-    ma, mb = read_messages(a.out), read_messages(b.out)
+    # Field by field (canonical CDR): the middleware leaves alignment padding uninitialised.
+    ma, mb = canonical_messages(a.out), canonical_messages(b.out)
     assert set(ma) == set(mb)
     for topic in ma:
-        assert [raw for _, raw in ma[topic]] == [raw for _, raw in mb[topic]], topic
+        assert [(t, raw) for t, raw in ma[topic]] == [(t, raw) for t, raw in mb[topic]], topic
     c = run_scenario(sc, tmp_path / "c", "--seed", "7")
     assert c.returncode == 0
-    mc = read_messages(c.out)
+    mc = canonical_messages(c.out)
     assert [r for _, r in mc["/scan"]] != [r for _, r in ma["/scan"]]  # the seed matters
