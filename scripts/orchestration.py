@@ -103,9 +103,12 @@ def graph_for(scenario, scenario_file: Path, out_dir: Path, realtime: bool) -> l
                               {**common, "path_per_tick": scenario.goal is not None}))
     nodes.append(NodeSpec("mpc", "artveh_mpc", "mpc", dict(common)))
     odom_consumers = len(nodes)  # recorder, range_sensor, planner, converter, mpc all read odom
+    # Lockstep waits for the per-tick outputs the command does not depend on (in open loop and
+    # path following, the scan; the planner's status), so that a lagging node loses no tick.
+    gates = ["/scan"] + (["/planner/status"] if follows else [])
     nodes.append(NodeSpec("plant", "artveh_sim", "plant",
                           {"scenario_file": str(scenario_file), "realtime": realtime,
-                           "autostart": False, "min_subscribers": odom_consumers}))
+                           "autostart": False, "min_subscribers": odom_consumers, "lockstep_topics": gates}))
     return nodes
 
 
@@ -124,6 +127,8 @@ PUBLISHES = {
 def _ros_value(v: object) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ",".join(_ros_value(x) for x in v) + "]"
     return str(v)
 
 

@@ -2,7 +2,10 @@
 
 Thin wrapper around :class:`artveh_sim.plant_core.PlantSimulator`. Lockstep (default): it
 publishes the state of tick k and advances only when the command stamped for tick k has
-arrived (re-publishing tick k after ``resend_timeout`` wall seconds without one). Realtime:
+arrived, and a message stamped t_k on each of ``lockstep_topics`` (the per-tick outputs of
+nodes the command does not wait for, e.g. the range sensor in open loop: without the gate a
+node that falls behind loses ticks once its input queue overflows); it re-publishes tick k
+after ``resend_timeout`` wall seconds without them. Realtime:
 it advances on a wall timer with the latest command, holding a stale command for
 ``hold_timeout`` and then stopping the vehicle (articulation rate and speed zero).
 """
@@ -16,10 +19,11 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, LaserScan
 from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
@@ -27,8 +31,12 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
 from artveh_ros.node_runtime import ArtvehNode, LATCHED_QOS, STATE_QOS, declare, run_node
+from artveh_sim.bag_writer import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.world_markers import world_markers
+
+# Topics the lockstep can wait for (the per-tick outputs of nodes off the command's path).
+_GATE_TYPES = {"/scan": LaserScan, "/planner/status": DiagnosticArray}
 
 class PlantNode(ArtvehNode):
     """Publishes the simulated vehicle's state and applies the articulation-rate command."""
@@ -45,6 +53,15 @@ class PlantNode(ArtvehNode):
                            "Start at once (after min_subscribers); false: wait for a message on /plant/start.")
         self.min_subscribers = declare(self, "min_subscribers", 1,
                                       "Subscribers /vehicle/odom must have before tick 0 is published.")
+        gates = list(self.declare_parameter("lockstep_topics", [""], ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
+            description="Lockstep: besides the command, the topics whose message stamped t_k must "
+                        f"have come before tick k+1 ({', '.join(sorted(_GATE_TYPES))})")).value)
+        self.gate_topics = [t for t in gates if t]
+        unknown = [t for t in self.gate_topics if t not in _GATE_TYPES]
+        if unknown:
+            raise ArtvehError(f"parameter lockstep_topics: unsupported {', '.join(unknown)} "
+                              f"(supported: {', '.join(sorted(_GATE_TYPES))})")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         self.scenario = load_scenario(path)
@@ -58,6 +75,11 @@ class PlantNode(ArtvehNode):
         self.pub_odom = self.create_publisher(Odometry, "/vehicle/odom", STATE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, "/world/markers", LATCHED_QOS)
         self.create_subscription(JointState, "/vehicle/cmd_articulation", self._on_command, STATE_QOS)
+        # Gate topics raw: only their leading stamp is read.
+        self.gate_seen_ns = {t: -1 for t in self.gate_topics}  # latest stamp seen per gate topic
+        for topic in self.gate_topics:
+            self.create_subscription(_GATE_TYPES[topic], topic, lambda data, t=topic: self._on_gate(t, data),
+                                     STATE_QOS, raw=True)
         # A latched topic rather than a service: it works under every executor (services do
         # not under rclpy 7.1.6's EventsExecutor) and a start sent early is not lost.
         self.create_subscription(Empty, "/plant/start", self._on_start, LATCHED_QOS)
@@ -67,6 +89,7 @@ class PlantNode(ArtvehNode):
         self.rejected = 0
         self.latest_cmd: float | None = None
         self.latest_cmd_wall = 0.0
+        self.cmd_for_tick: float | None = None  # lockstep: the command stamped for the current tick
         self.last_publish_wall = 0.0
         self.stopped = False
         self.pub_markers.publish(world_markers(self.scenario))
@@ -97,6 +120,23 @@ class PlantNode(ArtvehNode):
             return
         if stamp_to_ns(msg.header.stamp) != self.sim.stamp_ns:
             return  # an answer to another tick (late duplicate)
+        self.cmd_for_tick = rate
+        self._advance_if_answered()
+
+    def _on_gate(self, topic: str, data: bytes) -> None:
+        ns = cdr_leading_stamp_ns(data)
+        if ns is not None and ns > self.gate_seen_ns[topic]:
+            self.gate_seen_ns[topic] = ns
+            self._advance_if_answered()
+
+    def _advance_if_answered(self) -> None:
+        """Lockstep: advance once the command and every gate topic have answered this tick."""
+        if self.cmd_for_tick is None or self.realtime or not self.started or self.sim.finished:
+            return
+        now = self.sim.stamp_ns
+        if any(seen < now for seen in self.gate_seen_ns.values()):
+            return
+        rate, self.cmd_for_tick = self.cmd_for_tick, None
         self.sim.advance(rate)
         self._publish_state()
 

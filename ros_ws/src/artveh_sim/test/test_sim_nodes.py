@@ -107,3 +107,55 @@ def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_pat
         ex.shutdown()
         for n in (plant, sensor, probe.node):
             n.destroy_node()
+
+
+def test_lockstep_topics_hold_the_tick_until_each_has_answered(ros, tmp_path):
+    """With lockstep_topics [/scan] a command alone does not advance the plant; scan(k) does."""
+    from sensor_msgs.msg import LaserScan
+
+    from artveh_sim.plant_node import PlantNode
+
+    path = _scenario(tmp_path)
+    plant = PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=path),
+                                                         Parameter("resend_timeout", value=30.0),
+                                                         Parameter("lockstep_topics", value=["/scan"]),
+                                                         Parameter("use_sim_time", value=True)])
+    probe = Probe(ros)  # no range sensor: the probe answers /scan itself
+    scan_pub = probe.node.create_publisher(LaserScan, "/scan", QOS)
+    ex = SingleThreadedExecutor(context=ros)
+    for n in (plant, probe.node):
+        ex.add_node(n)
+    try:
+        assert _spin_until(ex, lambda: probe.odom and plant.pub_odom.get_subscription_count() >= 1
+                           and plant.gate_seen_ns == {"/scan": -1})
+        stamp = probe.odom[0].header.stamp
+        probe.send(stamp, 0.0)
+        # The command has arrived but the scan of tick 0 has not: tick 0 stays.
+        assert not _spin_until(ex, lambda: plant.sim.tick > 0, timeout=1.0)
+        old = LaserScan()
+        old.header.stamp.sec = 0
+        old.header.stamp.nanosec = 0
+        scan_pub.publish(old)  # scan(0): now both have answered
+        assert _spin_until(ex, lambda: plant.sim.tick == 1, timeout=5.0)
+        assert _spin_until(ex, lambda: any(o.header.stamp.nanosec == 200_000_000 for o in probe.odom))
+        # Tick 1: the scan first, then the command; one tick, not two.
+        one = LaserScan()
+        one.header.stamp.nanosec = 200_000_000
+        scan_pub.publish(one)
+        assert not _spin_until(ex, lambda: plant.sim.tick > 1, timeout=1.0)
+        probe.send(one.header.stamp, 0.0)
+        assert _spin_until(ex, lambda: plant.sim.tick == 2, timeout=5.0)
+        assert not _spin_until(ex, lambda: plant.sim.tick > 2, timeout=0.5)
+    finally:
+        ex.shutdown()
+        for n in (plant, probe.node):
+            n.destroy_node()
+
+
+def test_unsupported_lockstep_topic_is_a_configuration_error(ros, tmp_path):
+    from artveh_model.errors import ArtvehError
+    from artveh_sim.plant_node import PlantNode
+
+    with pytest.raises(ArtvehError, match="lockstep_topics: unsupported /odd"):
+        PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
+                                                    Parameter("lockstep_topics", value=["/odd"])])
