@@ -466,8 +466,8 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             if collided and scenario.stop_on_collision:
                 outcome = "collision"
                 break
-            if finished:  # the plant ends a navigation run at the goal tick itself
-                outcome = "goal_reached" if end == "goal" else "duration"
+            if finished:  # the plant ends a navigation run itself, at the goal or on unreachable
+                outcome = {"goal": "goal_reached", "unreachable": "unreachable"}.get(end, "duration")
                 break
             if stalled > stall_timeout:
                 failure = f"simulation time stopped at {sim_t:.2f} s for {stall_timeout:.0f} s"

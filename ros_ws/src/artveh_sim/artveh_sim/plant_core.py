@@ -83,6 +83,7 @@ class PlantSimulator:
         self.gamma_dot = 0.0
         self.collided_ever = False
         self.first_collision_ns: int | None = None
+        self._stop_reason: str | None = None
         self.measurement = self._measure()
 
     @property
@@ -96,21 +97,28 @@ class PlantSimulator:
         goal = self.scenario.goal
         return goal is not None and math.hypot(goal.x - self.state[0], goal.y - self.state[1]) <= goal.tolerance
 
+    def stop(self, reason: str) -> None:
+        """End the run at the current tick for ``reason`` (e.g. the planner's ``unreachable``)."""
+        if not self.finished:
+            self._stop_reason = reason
+
     @property
     def finished(self) -> bool:
-        """The run is over: its duration has been reached or, navigating, the goal.
+        """The run is over: its duration has been reached, the goal (navigating), or :meth:`stop`.
 
         Ending at the goal tick here, where time is owned, makes the end of a navigation run
         exact: the vehicle (constant speed, it cannot stop) does not coast on while the
         supervisor reacts to the planner's ``goal_reached``.
         """
-        return self.stamp_ns >= self.duration_ns or self.goal_reached
+        return self.stamp_ns >= self.duration_ns or self.goal_reached or self._stop_reason is not None
 
     @property
     def end_reason(self) -> str:
-        """``goal``, ``duration`` or empty (still running)."""
+        """``goal``, the reason given to :meth:`stop`, ``duration``, or empty (still running)."""
         if self.goal_reached:
             return "goal"
+        if self._stop_reason is not None:
+            return self._stop_reason
         return "duration" if self.stamp_ns >= self.duration_ns else ""
 
     def _limit_rate(self, gamma_dot: float) -> float:

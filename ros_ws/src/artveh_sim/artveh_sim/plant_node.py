@@ -78,8 +78,12 @@ class PlantNode(ArtvehNode):
         # Gate topics raw: only their leading stamp is read.
         self.gate_seen_ns = {t: -1 for t in self.gate_topics}  # latest stamp seen per gate topic
         for topic in self.gate_topics:
-            self.create_subscription(_GATE_TYPES[topic], topic, lambda data, t=topic: self._on_gate(t, data),
-                                     STATE_QOS, raw=True)
+            if topic == "/planner/status":  # decoded: its mode can end the run
+                self.create_subscription(DiagnosticArray, topic, self._on_planner_status, STATE_QOS)
+            else:
+                self.create_subscription(_GATE_TYPES[topic], topic,
+                                         lambda data, t=topic: self._on_gate(t, cdr_leading_stamp_ns(data)),
+                                         STATE_QOS, raw=True)
         # A latched topic rather than a service: it works under every executor (services do
         # not under rclpy 7.1.6's EventsExecutor) and a start sent early is not lost.
         self.create_subscription(Empty, "/plant/start", self._on_start, LATCHED_QOS)
@@ -123,11 +127,22 @@ class PlantNode(ArtvehNode):
         self.cmd_for_tick = rate
         self._advance_if_answered()
 
-    def _on_gate(self, topic: str, data: bytes) -> None:
-        ns = cdr_leading_stamp_ns(data)
+    def _on_gate(self, topic: str, ns: int | None) -> None:
         if ns is not None and ns > self.gate_seen_ns[topic]:
             self.gate_seen_ns[topic] = ns
             self._advance_if_answered()
+
+    def _on_planner_status(self, msg: DiagnosticArray) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        modes = [kv.value for st in msg.status for kv in st.values if kv.key == "mode"]
+        if (modes and modes[0] == "unreachable" and self.started and not self.sim.finished
+                and ns == self.sim.stamp_ns):
+            # The planner gave up at this tick: the run ends here, as it does at the goal,
+            # instead of the vehicle coasting on while the supervisor reacts.
+            self.sim.stop("unreachable")
+            self.pub_diag.publish(self._diagnostics(self.sim.measurement, set_stamp(Time(), ns)))
+            return
+        self._on_gate("/planner/status", ns)
 
     def _advance_if_answered(self) -> None:
         """Lockstep: advance once the command and every gate topic have answered this tick."""

@@ -127,3 +127,12 @@ def test_without_a_goal_the_run_ends_at_its_duration():
     while not sim.finished:
         sim.advance(0.0)
     assert sim.tick == 5 and sim.end_reason == "duration" and not sim.goal_reached
+
+
+def test_stop_ends_the_run_at_the_current_tick_with_its_reason():
+    sim = PlantSimulator(_scenario(duration=10.0))
+    sim.advance(0.0)
+    sim.stop("unreachable")
+    assert sim.finished and sim.end_reason == "unreachable" and sim.tick == 1
+    sim.stop("other")  # a finished run keeps its first reason
+    assert sim.end_reason == "unreachable"

@@ -159,3 +159,47 @@ def test_unsupported_lockstep_topic_is_a_configuration_error(ros, tmp_path):
     with pytest.raises(ArtvehError, match="lockstep_topics: unsupported /odd"):
         PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
                                                     Parameter("lockstep_topics", value=["/odd"])])
+
+
+def test_planner_unreachable_ends_the_run_at_its_tick(ros, tmp_path):
+    """A /planner/status 'unreachable' for the current tick finishes the plant there."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from artveh_sim.plant_node import PlantNode
+
+    plant = PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
+                                                         Parameter("resend_timeout", value=30.0),
+                                                         Parameter("lockstep_topics", value=["/planner/status"]),
+                                                         Parameter("use_sim_time", value=True)])
+    probe = Probe(ros)
+    status_pub = probe.node.create_publisher(DiagnosticArray, "/planner/status", QOS)
+    diags: list[DiagnosticArray] = []
+    probe.node.create_subscription(DiagnosticArray, "/plant/diagnostics", diags.append, QOS)
+    ex = SingleThreadedExecutor(context=ros)
+    for n in (plant, probe.node):
+        ex.add_node(n)
+
+    def status(ns: int, mode: str) -> DiagnosticArray:
+        arr = DiagnosticArray()
+        arr.header.stamp.sec, arr.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+        arr.status = [DiagnosticStatus(name="planner", values=[KeyValue(key="mode", value=mode)])]
+        return arr
+
+    try:
+        assert _spin_until(ex, lambda: probe.odom and plant.pub_odom.get_subscription_count() >= 1)
+        status_pub.publish(status(0, "avoiding"))
+        probe.send(probe.odom[0].header.stamp, 0.0)
+        assert _spin_until(ex, lambda: plant.sim.tick == 1, timeout=5.0)
+        status_pub.publish(status(200_000_000, "unreachable"))
+        assert _spin_until(ex, lambda: plant.sim.finished, timeout=5.0)
+        assert plant.sim.end_reason == "unreachable" and plant.sim.tick == 1
+        one = JointState(name=["articulation"], velocity=[0.0])
+        one.header.stamp.nanosec = 200_000_000
+        probe.cmd.publish(one)
+        assert not _spin_until(ex, lambda: plant.sim.tick > 1, timeout=0.5)
+        assert _spin_until(ex, lambda: any(
+            kv.key == "end" and kv.value == "unreachable" for d in diags for kv in d.status[0].values))
+    finally:
+        ex.shutdown()
+        for n in (plant, probe.node):
+            n.destroy_node()
