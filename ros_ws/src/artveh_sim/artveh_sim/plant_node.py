@@ -38,6 +38,7 @@ from artveh_sim.world_markers import world_markers
 # Topics the lockstep can wait for (the per-tick outputs of nodes off the command's path).
 _GATE_TYPES = {"/scan": LaserScan, "/planner/status": DiagnosticArray}
 
+
 class PlantNode(ArtvehNode):
     """Publishes the simulated vehicle's state and applies the articulation-rate command."""
 
@@ -75,10 +76,11 @@ class PlantNode(ArtvehNode):
         self.pub_odom = self.create_publisher(Odometry, "/vehicle/odom", STATE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, "/world/markers", LATCHED_QOS)
         self.create_subscription(JointState, "/vehicle/cmd_articulation", self._on_command, STATE_QOS)
-        # Gate topics raw: only their leading stamp is read.
+        # Gate topics raw (only their leading stamp is read), except the planner's status,
+        # whose mode can end the run.
         self.gate_seen_ns = {t: -1 for t in self.gate_topics}  # latest stamp seen per gate topic
         for topic in self.gate_topics:
-            if topic == "/planner/status":  # decoded: its mode can end the run
+            if topic == "/planner/status":
                 self.create_subscription(DiagnosticArray, topic, self._on_planner_status, STATE_QOS)
             else:
                 self.create_subscription(_GATE_TYPES[topic], topic,
@@ -136,11 +138,12 @@ class PlantNode(ArtvehNode):
         ns = stamp_to_ns(msg.header.stamp)
         modes = [kv.value for st in msg.status for kv in st.values if kv.key == "mode"]
         if (modes and modes[0] == "unreachable" and self.started and not self.sim.finished
-                and ns == self.sim.stamp_ns):
-            # The planner gave up at this tick: the run ends here, as it does at the goal,
-            # instead of the vehicle coasting on while the supervisor reacts.
+                and ns <= self.sim.stamp_ns):
+            # The planner gave up: the run ends here (in lockstep at that very tick, which the
+            # gate holds), as it does at the goal, instead of the vehicle coasting on while
+            # the supervisor reacts.
             self.sim.stop("unreachable")
-            self.pub_diag.publish(self._diagnostics(self.sim.measurement, set_stamp(Time(), ns)))
+            self.pub_diag.publish(self._diagnostics(self.sim.measurement, set_stamp(Time(), self.sim.stamp_ns)))
             return
         self._on_gate("/planner/status", ns)
 
