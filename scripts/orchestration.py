@@ -139,7 +139,7 @@ class Progress:
     sim_time: float = 0.0
     last_advance_wall: float = field(default_factory=time.monotonic)
     finished: bool = False
-    end: str = ""  # why the plant finished: "goal" or "duration"
+    end: str = ""  # why the plant finished: "goal", "unreachable" or "duration"
     collision: bool = False
     first_collision_time: float | None = None
     min_clearance_front: float = math.inf

@@ -8,8 +8,8 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   (k) + ``/vehicle/joint_states`` (k), matched by exact stamp
   (:class:`artveh_model.sync.StampSync`), it publishes, in this order, ``/mpc/mode``
   (std_msgs/Int32), ``/vehicle/cmd_articulation`` (JointState ``articulation``, velocity =
-  commanded gamma_dot), ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with key-values ``status``,
-  ``status_val``, ``iterations``, ``solve_time_ms`` (wall), ``solve_cpu_ms`` (thread CPU),
+  commanded gamma_dot), ``/mpc/diagnostics`` (DiagnosticArray, one status ``mpc`` with
+  key-values ``status``, ``status_val``, ``iterations``, ``solve_time_ms`` (wall), ``solve_cpu_ms`` (thread CPU),
   ``slack``, ``fallback_level``, ``mode``, ``stop_requested``, ``switched``,
   ``rejected_inputs``, ``kind``),
   ``/mpc/predicted_path`` (nav_msgs/Path, frame ``map``: the front body over the horizon,
