@@ -11,10 +11,10 @@ sentence on whether we agree with the thesis, decided by criteria in
 ``scripts/thesis_report.py``. Paper A's PER curves (Figs 8-10) are computed from the model.
 
 Measured on the project's 2-core machine (23 scenarios, 7000 s of simulated time upper bound;
-workspace already bootstrapped): 10:37 with the default CPUs + 1 = 3 jobs (a run is partly
-latency-bound, so a third one fills idle CPU), 14:22 with ``--jobs 2``; 17-18 min with 2 jobs while other
-work loaded the machine. The two 1200 s Paper C runs take 5.5-6.5 min each. A clean clone's
-first ``scripts/bootstrap`` (venv + colcon build) took another 8 min.
+workspace already bootstrapped): 3:32 with the default CPUs + 1 = 3 jobs on a quiet machine
+(a run is partly latency-bound, so a third one fills idle CPU); an earlier, busier
+measurement took 10:37 with 3 jobs, 14:22 with ``--jobs 2``. A clean clone's first
+``scripts/bootstrap`` (venv + colcon build) takes about 1 min more on a quiet machine.
 
 Exit code: 0 when every run ran (whatever the thesis comparison says); 1 when a run failed
 to run or the report could not be written (the failed runs are in the report); 2 for bad
