@@ -107,7 +107,7 @@ def test_two_lockstep_runs_give_identical_messages(tmp_path):
     ma, mb = canonical_messages(a.out), canonical_messages(b.out)
     assert set(ma) == set(mb)
     for topic in ma:
-        assert [(t, raw) for t, raw in ma[topic]] == [(t, raw) for t, raw in mb[topic]], topic
+        assert ma[topic] == mb[topic], topic  # (log time, message) pairs
     c = run_scenario(sc, tmp_path / "c", "--seed", "7")
     assert c.returncode == 0
     mc = canonical_messages(c.out)

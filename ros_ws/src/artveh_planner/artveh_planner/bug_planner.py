@@ -885,7 +885,8 @@ class BugPlanner:
             # The Paper D path only feeds the leave rule here, which needs the straight run to
             # the goal to gain (tested first, without the path), step 3 silent (so the path is
             # cut where it fires) and the path clear (screened only then).
-            leave_gain = self._leave_gains(x, y, min(self._follow_best, dgoal), dgoal, pts)
+            self._follow_best = min(self._follow_best, dgoal)
+            leave_gain = self._leave_gains(x, y, self._follow_best, dgoal, pts)
             if leave_gain:
                 paper = self._rollout_paper_d(x, y, th, g, k0, ds, n_steps, pts, tree, stop_at_avoidance=True)
                 leave_gain = paper.avoided < 0
@@ -925,7 +926,6 @@ class BugPlanner:
                 self._enter_follow(x, y, th, pts, labels, paper)
                 reason = f"no progress toward the goal in {self.stall_distance:.0f} m"
         else:
-            self._follow_best = min(self._follow_best, dgoal)
             if leave_gain and paper is not None and paper.safe:
                 self._behaviour = "motion_to_goal"
                 self._episode, self._side, self._clear_count = False, 0, 0
