@@ -1,0 +1,223 @@
+"""A behaviour fingerprint of a recorded run: what must not change when code is reorganised.
+
+For every recorded topic (except the recorder's own ``/recorder/status`` bookkeeping):
+
+* ``count`` and ``times``: the number of messages and a SHA-256 over their log times and
+  header stamps, compared exactly (a message without a stamp, other than ``/clock``: its
+  stamps only, since the recorder logs it at the ``/clock`` current when it arrives, which
+  depends on the machine's load);
+* ``text``: a SHA-256 over every string field (frame ids, joint names, diagnostic names,
+  levels and non-numeric values), compared exactly;
+* ``content``: a SHA-256 over every numeric field, compared exactly when the code computes
+  the same floats bit for bit;
+* ``summary``: for every 10th message four statistics of its numeric fields (their sum, a
+  position-weighted sum, the minimum, the maximum), so that a reorganisation that changes
+  only the rounding of a float (a shared vectorised helper in place of a scalar copy) can
+  be told from a change of behaviour: within 1e-9 relative, the same behaviour.
+
+Diagnostic values are read as numbers when they parse as one, as booleans for
+``true``/``false`` in any case (so a typed encoding of the same values is the same
+behaviour); measured times (:data:`MEASURED_KEYS`) are never compared, they are not
+behaviour. Keys added after the baseline are not read (``keys`` lists the baseline's, and
+all of them must still be there).
+
+``python tests/bag_fingerprint.py BAG OUT.npz`` writes one (used to record the baselines in
+``tests/data/``); ``tests/test_same_bags.py`` compares fresh runs with them.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Diagnostic keys whose values are measured wall or CPU times: not behaviour.
+MEASURED_KEYS = frozenset({"solve_time_ms", "solve_cpu_ms", "update_ms", "update_cpu_ms", "wall_time"})
+#: Every SAMPLE_EVERY-th message of a topic is summarised.
+SAMPLE_EVERY = 10
+
+
+def _diag_value(text: str) -> Any:
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _walk(obj: Any, nums: list[float], texts: list[str], keys: set[str] | None,
+          allowed: set[str] | None = None) -> None:
+    """Numbers and strings of a decoded rosbags message, depth first in field order.
+
+    Diagnostic keys go into ``keys``; with ``allowed``, only those keys are read."""
+    if isinstance(obj, bool):
+        nums.append(float(obj))
+    elif isinstance(obj, (int, float, np.integer, np.floating)):
+        nums.append(float(obj))
+    elif isinstance(obj, str):
+        texts.append(obj)
+    elif isinstance(obj, np.ndarray):
+        if obj.dtype.kind in "biuf":
+            nums.extend(obj.astype(np.float64).ravel().tolist())
+        else:
+            for item in obj.ravel():
+                _walk(item, nums, texts, keys, allowed)
+    elif isinstance(obj, (list, tuple)):
+        for item in obj:
+            _walk(item, nums, texts, keys, allowed)
+    elif hasattr(obj, "__dataclass_fields__"):
+        if getattr(obj, "__msgtype__", "") == "diagnostic_msgs/msg/KeyValue" and keys is not None:
+            if obj.key in MEASURED_KEYS or (allowed is not None and obj.key not in allowed):
+                return
+            keys.add(obj.key)
+            texts.append(obj.key)
+            v = _diag_value(obj.value)
+            if isinstance(v, str):
+                texts.append(v)
+            else:
+                nums.append(float(v))
+            return
+        if getattr(obj, "__msgtype__", "") == "builtin_interfaces/msg/Time":
+            return  # stamps go into the exact time hash
+        for name in obj.__dataclass_fields__:
+            if name != "__msgtype__":
+                _walk(getattr(obj, name), nums, texts, keys, allowed)
+
+
+def _stamps(obj: Any, out: list[int]) -> None:
+    if hasattr(obj, "__dataclass_fields__"):
+        if getattr(obj, "__msgtype__", "") == "builtin_interfaces/msg/Time":
+            out.append(int(obj.sec) * 1_000_000_000 + int(obj.nanosec))
+            return
+        for name in obj.__dataclass_fields__:
+            _stamps(getattr(obj, name), out)
+    elif isinstance(obj, (list, tuple)):
+        for item in obj:
+            _stamps(item, out)
+    elif isinstance(obj, np.ndarray) and obj.dtype == object:
+        for item in obj.ravel():
+            _stamps(item, out)
+
+
+def _stats(nums: list[float]) -> list[float]:
+    if not nums:
+        return [0.0, 0.0, 0.0, 0.0]
+    a = np.asarray(nums, dtype=np.float64)
+    a = np.where(np.isfinite(a), a, 0.0)  # +inf ranges (REP 117) and NaN markers: in the exact hash only
+    w = np.arange(1, a.size + 1, dtype=np.float64) / a.size
+    return [float(a.sum()), float((w * a).sum()), float(a.min()), float(a.max())]
+
+
+@dataclass
+class TopicPrint:
+    """The fingerprint of one topic (see the module docstring)."""
+
+    count: int = 0
+    times: Any = field(default_factory=hashlib.sha256)
+    text: Any = field(default_factory=hashlib.sha256)
+    content: Any = field(default_factory=hashlib.sha256)
+    summary: list[list[float]] = field(default_factory=list)
+    keys: set[str] = field(default_factory=set)
+
+
+def fingerprint(bag: Path, keys: dict[str, set[str]] | None = None) -> dict[str, TopicPrint]:
+    """Per topic, its :class:`TopicPrint`; with ``keys``, only those diagnostic keys per topic."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    prints: dict[str, TopicPrint] = {}
+    with Reader(bag) as reader:
+        for conn, t, raw in reader.messages():
+            if conn.topic == "/recorder/status":
+                continue
+            msg = ts.deserialize_cdr(raw, conn.msgtype)
+            tp = prints.setdefault(conn.topic, TopicPrint())
+            diag = conn.msgtype == "diagnostic_msgs/msg/DiagnosticArray"
+            nums: list[float] = []
+            texts: list[str] = []
+            stamps: list[int] = []
+            _stamps(msg, stamps)
+            if stamps or conn.topic == "/clock":
+                # A headerless message (the MPC's mode) is logged at the /clock current when it
+                # arrives, which under load can already be the next tick: its order in the bag
+                # is behaviour, its log time is not.
+                stamps.insert(0, t)
+            _walk(msg, nums, texts, tp.keys if diag else None,
+                  None if keys is None else keys.get(conn.topic, set()))
+            tp.times.update(np.asarray(stamps, dtype=np.int64).tobytes())
+            tp.text.update(json.dumps(texts).encode())
+            tp.content.update(np.asarray(nums, dtype=np.float64).tobytes())
+            if tp.count % SAMPLE_EVERY == 0:
+                tp.summary.append(_stats(nums))
+            tp.count += 1
+    return dict(sorted(prints.items()))
+
+
+def save(prints: dict[str, TopicPrint], path: Path) -> None:
+    """Write ``prints`` as an ``.npz`` (hashes and keys as JSON, summaries as arrays)."""
+    meta = {topic: {"count": p.count, "times": p.times.hexdigest(), "text": p.text.hexdigest(),
+                    "content": p.content.hexdigest(), "keys": sorted(p.keys)} for topic, p in prints.items()}
+    arrays = {f"summary:{topic}": np.asarray(p.summary, dtype=np.float64).reshape(-1, 4) for topic, p in prints.items()}
+    np.savez_compressed(path, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
+
+
+def load(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, np.ndarray]]:
+    """``(meta per topic, summary array per topic)`` of a saved fingerprint."""
+    with np.load(path) as z:
+        meta = json.loads(bytes(z["meta"]).decode())
+        return meta, {k.split(":", 1)[1]: z[k] for k in z.files if k.startswith("summary:")}
+
+
+def compare(baseline: Path, bag: Path, rtol: float = 1e-9) -> tuple[list[str], list[str]]:
+    """Compare a bag with a saved baseline: ``(differences, topics equal only within rtol)``.
+
+    A difference is a topic missing or new, another count, time, text or a summary beyond
+    ``rtol`` (relative to the largest magnitude of that statistic, so that sums near zero do
+    not make it meaningless). Keys of the baseline's diagnostics must all still be present.
+    """
+    meta, summaries = load(baseline)
+    now = fingerprint(bag, {topic: set(m["keys"]) for topic, m in meta.items()})
+    diffs: list[str] = []
+    rounding: list[str] = []
+    for topic in sorted(set(meta) | set(now)):
+        if topic not in now or topic not in meta:
+            diffs.append(f"{topic}: only in the {'baseline' if topic in meta else 'new bag'}")
+            continue
+        m, p = meta[topic], now[topic]
+        if p.count != m["count"]:
+            diffs.append(f"{topic}: {p.count} messages, baseline {m['count']}")
+            continue
+        if p.times.hexdigest() != m["times"]:
+            diffs.append(f"{topic}: log times or stamps differ")
+        missing = set(m["keys"]) - p.keys
+        if missing:
+            diffs.append(f"{topic}: diagnostic keys gone: {sorted(missing)}")
+        if p.text.hexdigest() != m["text"]:
+            diffs.append(f"{topic}: string fields differ")
+        if p.content.hexdigest() == m["content"]:
+            continue
+        a = np.asarray(p.summary, dtype=np.float64).reshape(-1, 4)
+        b = summaries[topic]
+        scale = np.maximum(np.max(np.abs(b), axis=0), 1e-12)
+        err = np.abs(a - b) / scale
+        if a.shape != b.shape or not np.all(err <= rtol):
+            worst = int(np.argmax(np.max(err, axis=1))) if a.shape == b.shape else -1
+            diffs.append(f"{topic}: numbers differ (first sampled message beyond {rtol:g}: "
+                         f"#{worst * SAMPLE_EVERY}, max relative {float(np.max(err)) if a.shape == b.shape else math.inf:.3g})")
+        else:
+            rounding.append(topic)
+    return diffs, rounding
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit("usage: bag_fingerprint.py BAG OUT.npz")
+    save(fingerprint(Path(sys.argv[1])), Path(sys.argv[2]))

@@ -1,0 +1,34 @@
+"""Reorganising the code keeps behaviour: fresh runs give the bags recorded before it.
+
+The baselines in ``tests/data/*.fingerprint.npz`` were recorded from the main branch before
+the architecture change (issue 10: planner subpackage, bag layer, bringup package, shared
+geometry, diagnostics codec) with ``python tests/bag_fingerprint.py BAG OUT.npz``. A fresh
+run of the same shipped scenario must have, on every topic, the same messages at the same
+log times and stamps, the same strings, and the same numbers: bit for bit, or, where a
+shared helper changed only the rounding of a float, within 1e-9 relative on every sampled
+message (see :mod:`bag_fingerprint`).
+
+Re-record a baseline only for an intended change of behaviour, and say so in the commit.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bag_fingerprint import compare
+from graph_runs import run_scenario
+
+pytestmark = pytest.mark.graph
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+@pytest.mark.parametrize("scenario", ["paper_c_circle_switching", "paper_d_fig7a"])
+def test_shipped_scenario_gives_the_baseline_bag(scenario: str, tmp_path: Path) -> None:
+    run = run_scenario(scenario, tmp_path / "run")
+    assert run.returncode == 0, run.stderr + run.stdout
+    diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out)
+    assert not diffs, "\n".join(diffs)
+    if rounding:
+        print(f"{scenario}: equal within 1e-9 but not bit for bit on {rounding}")
