@@ -28,6 +28,7 @@ __all__ = [
     "derivative_slip",
     "rear_heading_rate",
     "rear_pose",
+    "rear_poses",
     "joint_position",
     "steady_turn_radius",
     "rk4_step",
@@ -138,21 +139,47 @@ def rear_heading_rate(
 
 
 def rear_pose(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
-    """Pose of the rear body centre P2 (thesis eqs 2.8-2.9).
+    """Pose of the rear body centre P2 (thesis eqs 2.8-2.9), of one state or of many.
 
     Args:
-        x: State [x1, y1, theta1, gamma] (m, m, rad, rad).
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad), shape (4,), or states (N, 4).
         p: Vehicle parameters.
 
     Returns:
-        [x2 (m), y2 (m), theta2 (rad)] with theta2 = theta1 - gamma (not wrapped).
+        [x2 (m), y2 (m), theta2 (rad)] with theta2 = theta1 - gamma (not wrapped): shape (3,)
+        for one state, (N, 3) for many.
     """
-    xs = _state(x)
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.ndim == 2 and arr.shape[1] == 4:
+        x2, y2, th2 = rear_poses(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], p)
+        return np.column_stack([x2, y2, th2])
+    xs = _state(arr)
     th1 = float(xs[2])
     th2 = th1 - float(xs[3])
     x2 = float(xs[0]) - p.l1 * math.cos(th1) - p.l2 * math.cos(th2)
     y2 = float(xs[1]) - p.l1 * math.sin(th1) - p.l2 * math.sin(th2)
     return np.array([x2, y2, th2], dtype=np.float64)
+
+
+def rear_poses(
+    x1: NDArray[np.float64], y1: NDArray[np.float64], theta1: NDArray[np.float64],
+    gamma: NDArray[np.float64], p: VehicleParams,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Rear body centres and headings of many front states (eqs 2.8-2.9, vectorised).
+
+    Args:
+        x1, y1: Front body centres P1 [m], same shape.
+        theta1: Front headings [rad].
+        gamma: Articulation angles [rad].
+        p: Vehicle parameters.
+
+    Returns:
+        (x2 [m], y2 [m], theta2 [rad]) arrays of the inputs' shape, theta2 = theta1 - gamma.
+    """
+    th2 = theta1 - gamma
+    x2 = x1 - p.l1 * np.cos(theta1) - p.l2 * np.cos(th2)
+    y2 = y1 - p.l1 * np.sin(theta1) - p.l2 * np.sin(th2)
+    return x2, y2, th2
 
 
 def joint_position(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from .stamps import yaw_of
 
-__all__ = ["JOINT_NAME", "odom_state", "joint_articulation", "vector3", "path_points", "scan_points_map"]
+__all__ = ["JOINT_NAME", "odom_state", "joint_articulation", "vector3", "path_points", "scan_points_map", "beam_points"]
 
 JOINT_NAME = "articulation"
 
@@ -109,9 +109,29 @@ def scan_points_map(scan: Any, x: float, y: float, theta: float,
     if not math.isfinite(rmin):
         rmin = 0.0
     top = rmax if max_range is None else min(rmax, float(max_range))
+    return beam_points(r, a0, da, x, y, theta, rmin, top)
+
+
+def beam_points(ranges: NDArray[np.float64], angle_min: float, angle_increment: float,
+                x: float, y: float, theta: float, range_min: float = 0.0,
+                range_max: float = math.inf) -> NDArray[np.float64]:
+    """Map-frame points of a scan's returns: beam i at bearing ``theta + angle_min + i *
+    angle_increment`` from the sensor at (x, y); beams not finite or outside
+    [range_min, range_max] give no point (REP 117).
+
+    Args:
+        ranges: (B,) ranges [m].
+        angle_min, angle_increment: Bearing of beam 0 and between beams [rad], sensor frame.
+        x, y, theta: Sensor pose in the map frame [m, m, rad].
+        range_min, range_max: Valid range interval [m].
+
+    Returns:
+        (K, 2) points [m], in beam order.
+    """
+    r = np.asarray(ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):
-        ok = np.isfinite(r) & (r >= rmin) & (r <= top)
+        ok = np.isfinite(r) & (r >= range_min) & (r <= range_max)
     idx = np.flatnonzero(ok)
-    ang = theta + a0 + da * idx
+    ang = theta + angle_min + angle_increment * idx
     rr = r[idx]
     return np.column_stack([x + rr * np.cos(ang), y + rr * np.sin(ang)])
