@@ -16,6 +16,7 @@ Headings are not wrapped, so integrated headings stay continuous.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +33,7 @@ __all__ = [
     "joint_position",
     "steady_turn_radius",
     "rk4_step",
+    "integrate_held_rate",
 ]
 
 # Below this |denominator| the kinematic model is singular (bodies folded back on each other).
@@ -260,3 +262,46 @@ def rk4_step(
     k3 = derivative_slip(x0 + 0.5 * dt * k2, us, p, beta, alpha)
     k4 = derivative_slip(x0 + dt * k3, us, p, beta, alpha)
     return x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def integrate_held_rate(
+    x: ArrayLike,
+    gamma_dot: float,
+    p: VehicleParams,
+    t0: float,
+    dt: float,
+    substeps: int,
+    speed: Callable[[float], float],
+    slip: Callable[[float, NDArray[np.float64]], tuple[float, float]] | None = None,
+) -> tuple[NDArray[np.float64], float]:
+    """Integrate one control period with the articulation rate held: ``substeps`` RK4 steps of ``dt``.
+
+    The plant's rule (and every closed-loop harness's): the angle is held exactly within
+    +-max_articulation, the rate being cut so that a sub-step ends on the limit rather than
+    beyond it. Speed and slip are sampled at the start of each sub-step and held over it.
+
+    Args:
+        x: State [x1, y1, theta1, gamma] (m, m, rad, rad) at ``t0``.
+        gamma_dot: Commanded articulation rate [rad/s], finite (rate limits are the caller's).
+        p: Vehicle parameters (max_articulation).
+        t0: Time of ``x`` [s].
+        dt: Sub-step [s], > 0.
+        substeps: Number of sub-steps, >= 1.
+        speed: v(t) [m/s].
+        slip: (beta, alpha)(t, state) [rad]; None for no slip.
+
+    Returns:
+        (state after ``substeps * dt``, mean applied articulation rate [rad/s]).
+    """
+    gmax = p.max_articulation
+    state = _state(x).astype(np.float64, copy=True)
+    applied = 0.0
+    for i in range(substeps):
+        t = t0 + i * dt
+        gamma = state[3]
+        rate = min(max(gamma_dot, (-gmax - gamma) / dt), (gmax - gamma) / dt)
+        beta, alpha = (0.0, 0.0) if slip is None else slip(t, state)
+        state = rk4_step(state, np.array([speed(t), rate]), p, dt, beta, alpha)
+        state[3] = min(max(state[3], -gmax), gmax)
+        applied += rate
+    return state, applied / substeps

@@ -190,9 +190,39 @@ def test_rk4_holds_input_and_zero_step():
         lambda: derivative_no_slip([0, 0, 0, 0], [1], P),
         lambda: rk4_step([0, 0, 0, 0], [1, 0], P, -0.1),
         lambda: rk4_step([0, 0, 0, 0], [1, 0], P, float("nan")),
-        lambda: rear_pose(np.zeros((2, 4)), P),
+        lambda: rear_pose(np.zeros((2, 3)), P),
     ],
 )
 def test_bad_arguments_raise_model_error(call):
     with pytest.raises(ModelError):
         call()
+
+
+def test_rear_pose_of_many_states_equals_each_row():
+    rng = np.random.default_rng(3)
+    X = np.column_stack([rng.uniform(-5, 5, 20), rng.uniform(-5, 5, 20), rng.uniform(-3, 3, 20),
+                         rng.uniform(-0.6, 0.6, 20)])
+    many = rear_pose(X, P)
+    assert many.shape == (20, 3)
+    for x, row in zip(X, many):
+        np.testing.assert_allclose(row, rear_pose(x, P), rtol=0, atol=1e-12)
+        # the rear centre is l1 + l2 behind along the two bodies: |P1 - P2| <= l1 + l2
+        assert math.hypot(x[0] - row[0], x[1] - row[1]) <= P.l1 + P.l2 + 1e-12
+
+
+def test_integrate_held_rate_matches_the_no_slip_steady_turn_and_holds_the_limit():
+    from artveh_model.kinematics import integrate_held_rate, steady_turn_radius
+
+    # gamma held (rate 0): P1 stays on the steady-turn circle of radius r1(gamma).
+    g = 0.3
+    r = steady_turn_radius(g, P)
+    x0 = np.array([0.0, 0.0, 0.0, g])
+    x, applied = integrate_held_rate(x0, 0.0, P, 0.0, 0.01, 500, lambda t: 1.5)
+    centre = np.array([0.0, r])
+    assert applied == 0.0
+    assert math.hypot(*(x[:2] - centre)) == pytest.approx(r, abs=1e-9)
+    # a rate that would pass the limit is cut so the angle ends exactly on it
+    x, applied = integrate_held_rate(np.array([0.0, 0.0, 0.0, P.max_articulation - 0.01]), 1.0, P, 0.0, 0.01, 10,
+                                     lambda t: 1.0)
+    assert x[3] == P.max_articulation
+    assert applied == pytest.approx(0.01 / (10 * 0.01))

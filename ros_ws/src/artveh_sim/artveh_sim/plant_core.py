@@ -20,10 +20,9 @@ import shapely
 from numpy.typing import NDArray
 
 from artveh_model.footprint import body_polygons
-from artveh_model.kinematics import derivative_slip, rk4_step
+from artveh_model.kinematics import derivative_slip, integrate_held_rate
 from artveh_model.scenario import Scenario
-
-NS_PER_S = 1_000_000_000
+from artveh_model.stamps import NS_PER_S
 
 
 @dataclass(frozen=True)
@@ -142,21 +141,10 @@ class PlantSimulator:
         """
         if not math.isfinite(gamma_dot):
             raise ValueError("the plant was given a non-finite articulation rate")
-        cmd = self._limit_rate(gamma_dot)
-        gmax = self.params.max_articulation
-        t0 = self.stamp_ns / NS_PER_S
-        applied = 0.0
-        for i in range(self.substeps):
-            t = t0 + i * self._dt
-            gamma = self.state[3]
-            # Hold gamma exactly at its limit: the rate is cut so the sub-step ends on it.
-            rate = min(max(cmd, (-gmax - gamma) / self._dt), (gmax - gamma) / self._dt)
-            v = self._speed.at(t) if speed_override is None else speed_override
-            beta, alpha = self._slip.angles(t, self.state, self.params)
-            self.state = rk4_step(self.state, np.array([v, rate]), self.params, self._dt, beta, alpha)
-            self.state[3] = min(max(self.state[3], -gmax), gmax)
-            applied += rate
-        self.gamma_dot = applied / self.substeps
+        speed = self._speed.at if speed_override is None else (lambda _t: speed_override)
+        self.state, self.gamma_dot = integrate_held_rate(
+            self.state, self._limit_rate(gamma_dot), self.params, self.stamp_ns / NS_PER_S, self._dt,
+            self.substeps, speed, lambda t, x: self._slip.angles(t, x, self.params))
         self.tick += 1
         self.measurement = self._measure(speed_override)
         return self.measurement
