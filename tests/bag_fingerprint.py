@@ -15,6 +15,11 @@ For every recorded topic (except the recorder's own ``/recorder/status`` bookkee
   only the rounding of a float (a shared vectorised helper in place of a scalar copy) can
   be told from a change of behaviour: within 1e-9 relative, the same behaviour.
 
+Re-offered ticks are not behaviour: the lockstep plant offers tick k again when no command
+came within a wall second (under load, tick 0 at start-up), and every node answers it again
+with the same messages. A stamped message equal to the first one of its topic with that
+stamp is therefore skipped; one that differs from it counts (and fails the comparison).
+
 Diagnostic values are read as numbers when they parse as one, as booleans for
 ``true``/``false`` in any case (so a typed encoding of the same values is the same
 behaviour); measured times (:data:`MEASURED_KEYS`) are never compared, they are not
@@ -106,6 +111,13 @@ def _stamps(obj: Any, out: list[int]) -> None:
             _stamps(item, out)
 
 
+def _header_stamp(msg: Any) -> int | None:
+    """The stamp of a message's header (or of a Clock), in ns; None for a headerless message."""
+    header = getattr(msg, "header", None)
+    t = header.stamp if header is not None else getattr(msg, "clock", None)
+    return None if t is None else int(t.sec) * 1_000_000_000 + int(t.nanosec)
+
+
 def _stats(nums: list[float]) -> list[float]:
     if not nums:
         return [0.0, 0.0, 0.0, 0.0]
@@ -134,11 +146,19 @@ def fingerprint(bag: Path, keys: dict[str, set[str]] | None = None) -> dict[str,
 
     ts = get_typestore(Stores.ROS2_JAZZY)
     prints: dict[str, TopicPrint] = {}
+    answered: dict[str, dict[int, bytes]] = {}  # topic -> stamp -> digest of its first message
     with Reader(bag) as reader:
         for conn, t, raw in reader.messages():
             if conn.topic == "/recorder/status":
                 continue
             msg = ts.deserialize_cdr(raw, conn.msgtype)
+            stamp = _header_stamp(msg)
+            if stamp is not None:
+                digest = hashlib.sha256(bytes(ts.serialize_cdr(msg, conn.msgtype))).digest()
+                firsts = answered.setdefault(conn.topic, {})
+                if firsts.get(stamp) == digest:
+                    continue  # a tick offered again and answered again, the same (see module docstring)
+                firsts.setdefault(stamp, digest)
             tp = prints.setdefault(conn.topic, TopicPrint())
             diag = conn.msgtype == "diagnostic_msgs/msg/DiagnosticArray"
             nums: list[float] = []
