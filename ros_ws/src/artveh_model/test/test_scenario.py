@@ -177,7 +177,7 @@ def test_every_field_is_documented():
             assert field.description, f"{model.__name__}.{name} has no description"
         for name in dir(sc):
             obj = getattr(sc, name)
-            if isinstance(obj, type) and issubclass(obj, BaseModel) and obj.__module__ == sc.__name__:
+            if isinstance(obj, type) and issubclass(obj, BaseModel) and obj.__module__.startswith(sc.__name__ + "."):
                 walk(obj)
 
     walk(sc.Scenario)
