@@ -35,17 +35,19 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
+from artveh_model.diagnostics import MPC
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, vector3
-from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
+from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.conversions import diagnostic_array, path_msg
 from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
@@ -54,10 +56,6 @@ from .mode_override import parse_mode_override
 
 _REJECTED = None  # sync placeholder: the message of that stamp was rejected
 _NAN3 = (math.nan, math.nan, math.nan)
-
-
-def _kv(key: str, value) -> KeyValue:
-    return KeyValue(key=key, value=str(value))
 
 
 class MpcNode(ArtvehNode):
@@ -99,16 +97,15 @@ class MpcNode(ArtvehNode):
                 over["index"] = idx
             self.ctrl = controller_from_config(cfg, self.params, self.ts, **over)
             self.sync = StampSync({"error", "odom", "slip", "joint"})
-        self.pub_mode = self.create_publisher(Int32, "/mpc/mode", STATE_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/mpc/diagnostics", STATE_QOS)
-        self.pub_path = self.create_publisher(Path, "/mpc/predicted_path", STATE_QOS)
-        self.pub_cmd = self.create_publisher(JointState, "/vehicle/cmd_articulation", STATE_QOS)
-        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
+        self.pub_mode = self.create_publisher(Int32, "mpc/mode", STATE_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "mpc/diagnostics", STATE_QOS)
+        self.pub_path = self.create_publisher(Path, "mpc/predicted_path", STATE_QOS)
+        self.pub_cmd = self.create_publisher(JointState, "vehicle/cmd_articulation", STATE_QOS)
+        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
+        self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
         if self.ctrl is not None:
-            self.create_subscription(Vector3Stamped, "/converter/error_state", self._on_error, STATE_QOS)
-            self.create_subscription(Vector3Stamped, "/vehicle/slip", self._on_slip, STATE_QOS)
-        self.rejected = 0
+            self.create_subscription(Vector3Stamped, "converter/error_state", self._on_error, STATE_QOS)
+            self.create_subscription(Vector3Stamped, "vehicle/slip", self._on_slip, STATE_QOS)
         self.answered_ns: int | None = None
         self.cached_cmd: JointState | None = None
         desc = self.kind if self.kind != "single" else f"single {self.ctrl.bank.indices[0]}"  # type: ignore[union-attr]
@@ -116,38 +113,23 @@ class MpcNode(ArtvehNode):
         self.get_logger().info(f"mpc ready: {desc}{table}, Ts {self.ts} s")
 
     # ------------------------------------------------------------------ callbacks
-    def _reject(self, what: str) -> None:
-        self.rejected += 1
-        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
-
     def _on_odom(self, msg: Odometry) -> None:
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns and self.cached_cmd is not None:
             self.pub_cmd.publish(self.cached_cmd)  # a re-sent tick: answer again
             return
-        pose = odom_state(msg)
-        if pose is None:
-            self._reject("odometry with NaN/inf")
-        self._add("odom", ns, pose)
+        self._add("odom", ns, self.checked(odom_state(msg), "odometry with NaN/inf"))
 
     def _on_joint(self, msg: JointState) -> None:
         ns = stamp_to_ns(msg.header.stamp)
-        g = joint_articulation(msg)
-        if g is None:
-            self._reject("joint state without a finite 'articulation' position")
-        self._add("joint", ns, g)
+        self._add("joint", ns, self.checked(joint_articulation(msg),
+                                            "joint state without a finite 'articulation' position"))
 
     def _on_error(self, msg: Vector3Stamped) -> None:
-        e = vector3(msg)
-        if e is None:
-            self._reject("error state with NaN/inf")
-        self._add("error", stamp_to_ns(msg.header.stamp), e)
+        self._add("error", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "error state with NaN/inf"))
 
     def _on_slip(self, msg: Vector3Stamped) -> None:
-        s = vector3(msg)
-        if s is None:
-            self._reject("slip with NaN/inf")
-        self._add("slip", stamp_to_ns(msg.header.stamp), s)
+        self._add("slip", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "slip with NaN/inf"))
 
     def _add(self, name: str, ns: int, value) -> None:
         done = self.sync.add(name, ns, value)
@@ -187,7 +169,7 @@ class MpcNode(ArtvehNode):
             a = alpha if math.isfinite(alpha) else 0.0
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), v, plan, self.params, self.ts,
                                self.ctrl.settings.horizon, b, a)
-            self.pub_path.publish(self._path(stamp, pts))
+            self.pub_path.publish(path_msg(stamp, pts, yaw=pts[:, 2]))
 
     def _answer_open_loop(self, ns: int, done: dict) -> None:
         assert self.open_loop is not None
@@ -196,22 +178,17 @@ class MpcNode(ArtvehNode):
         stamp = set_stamp(Time(), ns)
         self.pub_mode.publish(Int32(data=0))
         self._command(ns, stamp, u)  # before the diagnostics and the prediction (see _answer_mpc)
-        arr = DiagnosticArray()
-        arr.header.stamp = stamp
-        st = DiagnosticStatus(name="mpc", hardware_id="artveh_mpc", level=DiagnosticStatus.OK,
-                              message="open_loop")
-        st.values = [_kv("status", "open_loop"), _kv("iterations", 0), _kv("solve_time_ms", 0.0),
-                     _kv("slack", 0.0), _kv("fallback_level", 0), _kv("mode", 0),
-                     _kv("stop_requested", False), _kv("rejected_inputs", self.rejected), _kv("kind", "open_loop")]
-        arr.status = [st]
-        self.pub_diag.publish(arr)
+        self.pub_diag.publish(diagnostic_array(stamp, MPC, {
+            "status": "open_loop", "iterations": 0, "solve_time_ms": 0.0, "slack": 0.0, "fallback_level": 0,
+            "mode": 0, "stop_requested": False, "rejected_inputs": self.rejected, "kind": "open_loop",
+        }, level=DiagnosticStatus.OK, message="open_loop", hardware_id="artveh_mpc"))
         odom, gamma = done["odom"], done["joint"]
         if odom is not _REJECTED and gamma is not _REJECTED:
             h = self.horizon
             plan = np.array([self.open_loop.step(t + n * self.ts) for n in range(h)])
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), odom[3], plan,
                                self.params, self.ts, h)
-            self.pub_path.publish(self._path(stamp, pts))
+            self.pub_path.publish(path_msg(stamp, pts, yaw=pts[:, 2]))
 
     def _command(self, ns: int, stamp: Time, u: float) -> None:
         if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway
@@ -228,41 +205,13 @@ class MpcNode(ArtvehNode):
         r = out.result
         level = {FallbackLevel.NONE: DiagnosticStatus.OK, FallbackLevel.STOP: DiagnosticStatus.ERROR}.get(
             out.level, DiagnosticStatus.WARN)
-        st = DiagnosticStatus(name="mpc", hardware_id="artveh_mpc", level=level,
-                              message=r.status if out.level == FallbackLevel.NONE
-                              else f"fallback {int(out.level)}: {r.status}")
-        st.values = [
-            _kv("status", r.status),
-            _kv("status_val", r.status_val),
-            _kv("iterations", r.iterations),
-            _kv("solve_time_ms", f"{r.solve_time * 1e3:.4f}"),
-            _kv("solve_cpu_ms", f"{r.solve_cpu * 1e3:.4f}"),
-            _kv("slack", f"{r.slack:.6g}"),
-            _kv("fallback_level", int(out.level)),
-            _kv("mode", out.mode),
-            _kv("stop_requested", out.stop_requested),
-            _kv("switched", out.switched),
-            _kv("rejected_inputs", self.rejected),
-            _kv("kind", self.kind),
-        ]
-        arr = DiagnosticArray()
-        arr.header.stamp = stamp
-        arr.status = [st]
-        return arr
-
-    @staticmethod
-    def _path(stamp: Time, pts: np.ndarray) -> Path:
-        msg = Path()
-        msg.header.stamp = stamp
-        msg.header.frame_id = "map"
-        for x, y, th in pts:
-            ps = PoseStamped()
-            ps.header = msg.header
-            ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-            set_yaw(ps.pose.orientation, float(th))
-            msg.poses.append(ps)
-        return msg
-
+        message = r.status if out.level == FallbackLevel.NONE else f"fallback {int(out.level)}: {r.status}"
+        return diagnostic_array(stamp, MPC, {
+            "status": r.status, "status_val": r.status_val, "iterations": r.iterations,
+            "solve_time_ms": r.solve_time * 1e3, "solve_cpu_ms": r.solve_cpu * 1e3, "slack": r.slack,
+            "fallback_level": int(out.level), "mode": out.mode, "stop_requested": out.stop_requested,
+            "switched": out.switched, "rejected_inputs": self.rejected, "kind": self.kind,
+        }, level=level, message=message, hardware_id="artveh_mpc")
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_mpc mpc``.

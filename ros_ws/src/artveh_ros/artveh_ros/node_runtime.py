@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import gc
 import sys
-from typing import Any, Callable
+from typing import Any, Callable, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
@@ -30,16 +30,37 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=R
 
 EXIT_INVALID = 2
 
+T = TypeVar("T")
+
 
 class ArtvehNode(Node):
-    """A Node whose publishers and subscriptions carry no default QoS-event handlers.
+    """The base of every artveh node: lean endpoints and one way to reject an input.
 
-    rclpy gives every endpoint handlers that only log incompatible-QoS and -type events; the
-    executor re-adds each of them to its wait set on every spin, which here doubles the CPU
-    cost of a message (``scripts/bench_executor.py``). artveh's endpoints all use the QoS of
-    the protocol, so its nodes leave them out. Pass ``event_callbacks`` explicitly to get
-    event handlers on a particular endpoint.
+    Endpoints: rclpy gives every publisher and subscription handlers that only log
+    incompatible-QoS and -type events; the executor re-adds each of them to its wait set on
+    every spin, which here doubles the CPU cost of a message (``scripts/bench_executor.py``).
+    artveh's endpoints all use the QoS of the protocol, so its nodes leave them out. Pass
+    ``event_callbacks`` explicitly to get event handlers on a particular endpoint.
+
+    Inputs: a node parses a message with :mod:`artveh_model.messages` (None when it is not
+    usable: NaN/inf, malformed) and passes the result through :meth:`checked`, which counts
+    and logs a rejection; ``rejected`` is published in the node's diagnostics.
     """
+
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.rejected = 0  # input messages rejected so far
+
+    def reject(self, what: str) -> None:
+        """Count a rejected input message and log it (at most once a second)."""
+        self.rejected += 1
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    def checked(self, value: T | None, what: str) -> T | None:
+        """``value``; when it is None (the parser refused the message), reject ``what`` first."""
+        if value is None:
+            self.reject(what)
+        return value
 
     def create_publisher(self, *args: Any, **kwargs: Any):  # type: ignore[override]
         kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))

@@ -12,11 +12,10 @@ it advances on a wall timer with the latest command, holding a stale command for
 
 from __future__ import annotations
 
-import math
 import time
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
@@ -27,10 +26,12 @@ from sensor_msgs.msg import JointState, LaserScan
 from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
+from artveh_model.diagnostics import PLANNER, PLANT
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
-from artveh_ros.node_runtime import ArtvehNode, LATCHED_QOS, STATE_QOS, declare, run_node
+from artveh_ros.conversions import diagnostic_array, relative_topic
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.bag_writer import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.world_markers import world_markers
@@ -69,30 +70,29 @@ class PlantNode(ArtvehNode):
         self.sim = PlantSimulator(self.scenario)
 
         self.pub_clock = self.create_publisher(Clock, "/clock", STATE_QOS)
-        self.pub_slip = self.create_publisher(Vector3Stamped, "/vehicle/slip", STATE_QOS)
-        self.pub_joint = self.create_publisher(JointState, "/vehicle/joint_states", STATE_QOS)
-        self.pub_footprint = self.create_publisher(PolygonStamped, "/vehicle/footprint", STATE_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/plant/diagnostics", STATE_QOS)
-        self.pub_odom = self.create_publisher(Odometry, "/vehicle/odom", STATE_QOS)
-        self.pub_markers = self.create_publisher(MarkerArray, "/world/markers", LATCHED_QOS)
-        self.create_subscription(JointState, "/vehicle/cmd_articulation", self._on_command, STATE_QOS)
+        self.pub_slip = self.create_publisher(Vector3Stamped, "vehicle/slip", STATE_QOS)
+        self.pub_joint = self.create_publisher(JointState, "vehicle/joint_states", STATE_QOS)
+        self.pub_footprint = self.create_publisher(PolygonStamped, "vehicle/footprint", STATE_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, relative_topic(PLANT.topic), STATE_QOS)
+        self.pub_odom = self.create_publisher(Odometry, "vehicle/odom", STATE_QOS)
+        self.pub_markers = self.create_publisher(MarkerArray, "world/markers", LATCHED_QOS)
+        self.create_subscription(JointState, "vehicle/cmd_articulation", self._on_command, STATE_QOS)
         # Gate topics raw (only their leading stamp is read), except the planner's status,
         # whose mode can end the run.
         self.gate_seen_ns = {t: -1 for t in self.gate_topics}  # latest stamp seen per gate topic
         for topic in self.gate_topics:
             if topic == "/planner/status":
-                self.create_subscription(DiagnosticArray, topic, self._on_planner_status, STATE_QOS)
+                self.create_subscription(DiagnosticArray, relative_topic(topic), self._on_planner_status, STATE_QOS)
             else:
-                self.create_subscription(_GATE_TYPES[topic], topic,
+                self.create_subscription(_GATE_TYPES[topic], relative_topic(topic),
                                          lambda data, t=topic: self._on_gate(t, cdr_leading_stamp_ns(data)),
                                          STATE_QOS, raw=True)
         # A latched topic rather than a service: it works under every executor (services do
         # not under rclpy 7.1.6's EventsExecutor) and a start sent early is not lost.
-        self.create_subscription(Empty, "/plant/start", self._on_start, LATCHED_QOS)
+        self.create_subscription(Empty, "plant/start", self._on_start, LATCHED_QOS)
 
         self.started = False
         self.start_requested = bool(autostart)
-        self.rejected = 0
         self.latest_cmd: float | None = None
         self.latest_cmd_wall = 0.0
         self.cmd_for_tick: float | None = None  # lockstep: the command stamped for the current tick
@@ -116,10 +116,10 @@ class PlantNode(ArtvehNode):
             idx = list(msg.name).index("articulation")
             rate = float(msg.velocity[idx])
         except (ValueError, IndexError):
-            self._reject("a command without an 'articulation' velocity")
+            self.reject("a command without an 'articulation' velocity")
             return
         if not all_finite([rate]):
-            self._reject(f"a non-finite command ({rate})")
+            self.reject(f"a non-finite command ({rate})")
             return
         self.latest_cmd, self.latest_cmd_wall = rate, time.monotonic()
         if self.realtime or not self.started or self.sim.finished:
@@ -136,7 +136,7 @@ class PlantNode(ArtvehNode):
 
     def _on_planner_status(self, msg: DiagnosticArray) -> None:
         ns = stamp_to_ns(msg.header.stamp)
-        modes = [kv.value for st in msg.status for kv in st.values if kv.key == "mode"]
+        modes = [PLANNER.decode_status(st).get("mode") for st in msg.status if st.name == PLANNER.status_name]
         if (modes and modes[0] == "unreachable" and self.started and not self.sim.finished
                 and ns <= self.sim.stamp_ns):
             # The planner gave up: the run ends here (in lockstep at that very tick, which the
@@ -184,10 +184,6 @@ class PlantNode(ArtvehNode):
             self.sim.advance(0.0, speed_override=0.0)
         self._publish_state()
 
-    def _reject(self, what: str) -> None:
-        self.rejected += 1
-        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
-
     # ------------------------------------------------------------------ publishing
     def _publish_state(self) -> None:
         # /clock first: everything the nodes answer for this tick is then sent after it (the
@@ -224,34 +220,19 @@ class PlantNode(ArtvehNode):
         self.pub_diag.publish(self._diagnostics(m, stamp))
 
     def _diagnostics(self, m: Measurement, stamp: Time) -> DiagnosticArray:
-        status = DiagnosticStatus(name="plant", hardware_id="artveh_sim")
         if m.collision:
-            status.level, status.message = DiagnosticStatus.ERROR, "collision"
+            level, message = DiagnosticStatus.ERROR, "collision"
         elif self.stopped:
-            status.level, status.message = DiagnosticStatus.WARN, "stopped: no fresh command"
+            level, message = DiagnosticStatus.WARN, "stopped: no fresh command"
         elif self.sim.finished:
-            status.level, status.message = DiagnosticStatus.OK, f"finished: {self.sim.end_reason}"
+            level, message = DiagnosticStatus.OK, f"finished: {self.sim.end_reason}"
         else:
-            status.level, status.message = DiagnosticStatus.OK, "running"
-
-        def fmt(v: float) -> str:
-            return "inf" if math.isinf(v) else f"{v:.6f}"
-
-        status.values = [
-            KeyValue(key="tick", value=str(m.tick)),
-            KeyValue(key="collision", value=str(m.collision).lower()),
-            KeyValue(key="collided_ever", value=str(self.sim.collided_ever).lower()),
-            KeyValue(key="clearance_front", value=fmt(m.clearance_front)),
-            KeyValue(key="clearance_rear", value=fmt(m.clearance_rear)),
-            KeyValue(key="finished", value=str(self.sim.finished).lower()),
-            KeyValue(key="end", value=self.sim.end_reason),
-            KeyValue(key="rejected_commands", value=str(self.rejected)),
-        ]
-        arr = DiagnosticArray()
-        arr.header.stamp = stamp
-        arr.status = [status]
-        return arr
-
+            level, message = DiagnosticStatus.OK, "running"
+        return diagnostic_array(stamp, PLANT, {
+            "tick": m.tick, "collision": m.collision, "collided_ever": self.sim.collided_ever,
+            "clearance_front": m.clearance_front, "clearance_rear": m.clearance_rear,
+            "finished": self.sim.finished, "end": self.sim.end_reason, "rejected_commands": self.rejected,
+        }, level=level, message=message, hardware_id="artveh_sim")
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_sim plant``."""

@@ -16,7 +16,7 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.messages import odom_state
 from artveh_model.stamps import stamp_to_ns
-from artveh_ros.node_runtime import ArtvehNode, STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.ray_cast import RangeSensor
 
 
@@ -34,15 +34,12 @@ class RangeSensorNode(ArtvehNode):
         self.seed = int(declare(self, "seed", scenario.seed, "Noise seed (default: the scenario's seed)."))
         self.sensor = RangeSensor(scenario.obstacle_geometries(), max_range=s.range, fov=s.fov,
                                   beams=s.beams, noise_std=s.noise_std, min_range=s.min_range)
-        self.pub = self.create_publisher(LaserScan, "/scan", STATE_QOS)
-        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
-        self.rejected = 0
+        self.pub = self.create_publisher(LaserScan, "scan", STATE_QOS)
+        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
 
     def _on_odom(self, odom: Odometry) -> None:
-        pose = odom_state(odom)
+        pose = self.checked(odom_state(odom), "odometry with NaN/inf")
         if pose is None:
-            self.rejected += 1
-            self.get_logger().warn("rejected odometry with NaN/inf", throttle_duration_sec=1.0)
             return
         x, y, theta, _v = pose
         rng = np.random.default_rng([self.seed, stamp_to_ns(odom.header.stamp)])

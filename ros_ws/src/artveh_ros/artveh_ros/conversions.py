@@ -1,0 +1,80 @@
+"""Message builders every node shares: paths, diagnostic arrays, topic names.
+
+The ROS-free parsing side (odometry, joint states, scans to numbers) is
+:mod:`artveh_model.messages`; this is the building side, which needs the message classes.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+
+from artveh_model.diagnostics import StatusSchema
+from artveh_model.stamps import set_yaw
+
+__all__ = ["relative_topic", "path_msg", "diagnostic_array"]
+
+#: Topics that keep their absolute name in any namespace (the contract's /clock).
+ABSOLUTE_TOPICS = frozenset({"/clock"})
+
+
+def relative_topic(name: str) -> str:
+    """The name a node uses for a contract topic: relative (``vehicle/odom``), so that a
+    namespace (``--ros-args -r __ns:=/truck2``) moves a whole graph, except ``/clock``."""
+    return name if name in ABSOLUTE_TOPICS else name.lstrip("/")
+
+
+def path_msg(stamp: Time, points: Any, yaw: Sequence[float] | None = None, frame_id: str = "map") -> Path:
+    """A nav_msgs/Path through (N, 2+) ``points`` [m].
+
+    Args:
+        stamp: Header stamp of the path and of every pose.
+        points: (N, >= 2) positions [m] (extra columns ignored).
+        yaw: Heading of each pose [rad]; None: along the polyline's segments (the last pose
+            along the last segment; 0 for a single point).
+        frame_id: Frame of the positions.
+    """
+    msg = Path()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    n = len(points)
+    for i in range(n):
+        ps = PoseStamped()
+        ps.header = msg.header
+        ps.pose.position.x = float(points[i][0])
+        ps.pose.position.y = float(points[i][1])
+        if yaw is not None:
+            heading = float(yaw[i])
+        elif n > 1:
+            j0, j1 = (i, i + 1) if i + 1 < n else (i - 1, i)
+            heading = math.atan2(points[j1][1] - points[j0][1], points[j1][0] - points[j0][0])
+        else:
+            heading = 0.0
+        set_yaw(ps.pose.orientation, heading)
+        msg.poses.append(ps)
+    return msg
+
+
+def diagnostic_array(stamp: Time, schema: StatusSchema, values: Mapping[str, Any], *, level: bytes,
+                     message: str, hardware_id: str) -> DiagnosticArray:
+    """A DiagnosticArray with one status of ``schema``: ``values`` encoded by the codec.
+
+    Args:
+        stamp: Header stamp (the tick the status describes).
+        schema: The node's status schema (name and declared keys).
+        values: Values of declared keys (an undeclared key raises KeyError).
+        level: ``DiagnosticStatus.OK``/``WARN``/``ERROR`` (a byte, as rclpy spells it).
+        message: The status message.
+        hardware_id: The status's hardware id.
+    """
+    st = DiagnosticStatus(name=schema.status_name, hardware_id=hardware_id, level=level, message=message)
+    st.values = [KeyValue(key=k, value=v) for k, v in schema.encode(values)]
+    arr = DiagnosticArray()
+    arr.header.stamp = stamp
+    arr.status = [st]
+    return arr
