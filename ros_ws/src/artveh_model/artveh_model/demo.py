@@ -65,7 +65,7 @@ def simulate_open_loop(
         (t of shape (N+1,) [s], states of shape (N+1, 4)).
     """
     n = int(math.ceil(duration / dt - 1e-9))
-    t = np.arange(n + 1) * dt
+    t = np.arange(n + 1, dtype=np.float64) * dt
     xs = np.empty((n + 1, 4))
     xs[0] = x0
     for k in range(n):

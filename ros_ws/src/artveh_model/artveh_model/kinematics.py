@@ -153,8 +153,7 @@ def rear_pose(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
     """
     arr = np.asarray(x, dtype=np.float64)
     if arr.ndim == 2 and arr.shape[1] == 4:
-        x2, y2, th2 = rear_poses(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], p)
-        return np.column_stack([x2, y2, th2])
+        return np.column_stack(rear_poses(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], p))
     xs = _state(arr)
     th1 = float(xs[2])
     th2 = th1 - float(xs[3])
