@@ -27,12 +27,13 @@ ROOT = Path(__file__).resolve().parents[1]
 for pkg in ("artveh_model", "artveh_sim", "artveh_planner"):
     sys.path.insert(0, str(ROOT / "ros_ws" / "src" / pkg))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from artveh_model.scenario import load_scenario  # noqa: E402
-from artveh_planner.bug_planner import BugPlanner, config_from_scenario  # noqa: E402
-from artveh_planner.closed_loop import run_closed_loop  # noqa: E402
-from artveh_sim.ray_cast import RangeSensor  # noqa: E402
+from artveh_model.messages import beam_points
+from artveh_model.scenario import load_scenario
+from artveh_planner.bug import BugPlanner, config_from_scenario
+from artveh_planner.closed_loop import run_closed_loop
+from artveh_sim.ray_cast import RangeSensor
 
 DEFAULT = ["u_trap.yaml", "paper_d_fig9_a.yaml"]
 
@@ -61,9 +62,7 @@ def record(path: str, duration: float | None) -> tuple[list, object, object, str
                           speed=v, ts=sc.control_period, duration=duration or sc.duration, seed=sc.seed)
     ticks = []
     for k, ((x, y, th, r), st) in enumerate(zip(inputs, res.states)):
-        idx = np.flatnonzero(np.isfinite(r))
-        ang = th + sensor.angle_min + sensor.angle_increment * idx
-        pts = np.column_stack([x + r[idx] * np.cos(ang), y + r[idx] * np.sin(ang)])
+        pts = beam_points(r, sensor.angle_min, sensor.angle_increment, x, y, th)
         ticks.append((k * sc.control_period, st.copy(), v, pts))
     return ticks, params, cfg, res.outcome
 

@@ -5,6 +5,7 @@ import math
 from dataclasses import dataclass
 
 from .errors import ModelError
+from .geometry import steady_curvature
 
 __all__ = ["VehicleParams"]
 
@@ -69,10 +70,10 @@ class VehicleParams:
     def max_curvature(self) -> float:
         """Largest steady-turn curvature of the front body, no slip [1/m].
 
-        sin(gmax) / (l1 cos(gmax) + l2), i.e. 1/r1 at |gamma| = max_articulation.
+        sin(gmax) / (l1 cos(gmax) + l2), i.e. 1/r1 at |gamma| = max_articulation
+        (:func:`artveh_model.geometry.steady_curvature`).
         """
-        g = float(self.max_articulation)
-        return math.sin(g) / (self.l1 * math.cos(g) + self.l2)
+        return steady_curvature(float(self.max_articulation), self)
 
     @property
     def min_turn_radius(self) -> float:

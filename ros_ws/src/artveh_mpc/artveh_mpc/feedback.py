@@ -44,28 +44,10 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from artveh_model.geometry import steady_curvature
 from artveh_model.params import VehicleParams
 
-__all__ = ["steady_curvature", "model_state"]
-
-
-def steady_curvature(gamma: float, p: VehicleParams, beta: float = 0.0, alpha: float = 0.0) -> float:
-    """Steady-turn curvature of the front body's path (gamma_dot = 0), thesis eq 2.18.
-
-    ``sin(gamma + beta - alpha) / (l1 cos(gamma - alpha) + l2 cos(alpha))``; with
-    ``beta = alpha = 0`` the classical ``sin(gamma) / (l1 cos(gamma) + l2)``.
-
-    Args:
-        gamma: Articulation angle [rad].
-        p: Vehicle parameters (l1, l2).
-        beta: Front slip [rad].
-        alpha: Rear slip [rad].
-
-    Returns:
-        Curvature [1/m], positive when turning left.
-    """
-    den = p.l1 * math.cos(gamma - alpha) + p.l2 * math.cos(alpha)
-    return math.sin(gamma + beta - alpha) / den
+__all__ = ["model_state"]
 
 
 def model_state(

@@ -6,7 +6,8 @@ the planner be exercised in seconds. Each control tick (period ``ts``):
 1. a range sensor (any object with ``scan(x, y, theta, rng) -> ranges``, beam i at
    ``angle_min + i * angle_increment``; e.g. :class:`artveh_sim.ray_cast.RangeSensor`)
    scans from P1;
-2. the returns become map-frame points and :meth:`BugPlanner.update` plans;
+2. the returns become map-frame points (:func:`artveh_model.messages.beam_points`) and
+   :meth:`BugPlanner.update` plans;
 3. a pure-pursuit tracker follows the published path: the point ``lookahead`` metres of arc
    ahead of the nearest path point (found by :class:`PathErrorTracker`) gives the curvature
    ``2 sin(alpha) / L``, turned into the steady articulation and approached with a
@@ -29,10 +30,12 @@ from shapely import STRtree
 from shapely.geometry.base import BaseGeometry
 
 from artveh_model.footprint import body_polygons
+from artveh_model.geometry import steady_articulation
 from artveh_model.kinematics import rk4_step
+from artveh_model.messages import beam_points
 from artveh_model.params import VehicleParams
 
-from .bug_planner import BugPlanner, BugPlannerConfig, PlanResult, steady_articulation
+from .bug import BugPlanner, BugPlannerConfig, PlanResult
 from .converter_core import PathErrorTracker, TrackerConfig
 
 __all__ = ["Sensor", "ClosedLoopResult", "run_closed_loop"]
@@ -124,10 +127,7 @@ def run_closed_loop(params: VehicleParams, config: BugPlannerConfig, obstacles: 
                     outcome = "collision"
                     break
         ranges = sensor.scan(float(x[0]), float(x[1]), float(x[2]), rng)
-        ok = np.isfinite(ranges)
-        idx = np.flatnonzero(ok)
-        ang = x[2] + sensor.angle_min + sensor.angle_increment * idx
-        pts = np.column_stack([x[0] + ranges[idx] * np.cos(ang), x[1] + ranges[idx] * np.sin(ang)])
+        pts = beam_points(ranges, sensor.angle_min, sensor.angle_increment, float(x[0]), float(x[1]), float(x[2]))
         t0 = timer() if timer is not None else 0.0
         res = planner.update(t, x, speed, pts)
         if timer is not None:

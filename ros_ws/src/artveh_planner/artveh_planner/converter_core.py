@@ -9,7 +9,8 @@ vehicle state, finds the path point nearest to P1 and returns
 * ``e_h`` [rad]: ``theta1 - path tangent heading``, wrapped to [-pi, pi);
 * ``e_c`` [1/m]: ``vehicle curvature - path curvature``, the vehicle curvature being the
   steady no-slip curvature of the front body ``sin(gamma) / (l1 cos(gamma) + l2)`` (thesis
-  section 2, ``1/r1``); curvatures are positive for left (counter-clockwise) turns.
+  section 2, ``1/r1``; :func:`artveh_model.geometry.steady_curvature`); curvatures are
+  positive for left (counter-clockwise) turns.
 
 With these signs ``e_d' = v e_h`` and ``e_h' = v e_c`` to first order, as in the error
 dynamics of thesis section 5 (other packages rely on them).
@@ -66,27 +67,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from artveh_model.angles import wrap_angle
+from artveh_model.geometry import project_to_segments, steady_curvature
 from artveh_model.params import VehicleParams
 
 from .errors import PathError, PlannerError
 
-__all__ = ["TrackerConfig", "PathErrors", "PathErrorTracker", "vehicle_curvature", "menger_curvature"]
+__all__ = ["TrackerConfig", "PathErrors", "PathErrorTracker", "menger_curvature"]
 
 _HALF_PI = 0.5 * math.pi
 _EPS_LEN = 1e-9
-
-
-def vehicle_curvature(gamma: float, p: VehicleParams) -> float:
-    """Steady no-slip curvature of the front body at articulation gamma.
-
-    Args:
-        gamma: Articulation angle [rad].
-        p: Vehicle parameters (l1, l2).
-
-    Returns:
-        ``sin(gamma) / (l1 cos(gamma) + l2)`` [1/m], positive for gamma > 0 (left turn).
-    """
-    return math.sin(gamma) / (p.l1 * math.cos(gamma) + p.l2)
 
 
 def menger_curvature(a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -456,25 +445,17 @@ class PathErrorTracker:
         if not all(math.isfinite(float(v)) for v in vals):
             raise PlannerError(f"non-finite state {vals!r}")
         p = np.array([float(x1), float(y1)])
-        relocalised = self._last_s is None
-        if relocalised:
+        last = self._last_s
+        relocalised = last is None
+        if last is None:
             seg, t, raw_t = self._global(p, float(theta1))
         else:
-            seg, t, raw_t = self._windowed(p, float(self._last_s))
+            seg, t, raw_t = self._windowed(p, float(last))
         return self._errors(p, float(theta1), float(gamma), seg, t, raw_t, relocalised)
 
-    def _project(self, p: NDArray[np.float64], idx: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        a = self._a[idx]
-        u = self._u[idx]
-        ln = self._len[idx]
-        w = p - a
-        along = w[:, 0] * u[:, 0] + w[:, 1] * u[:, 1]
-        raw_t = along / ln
-        t = np.clip(raw_t, 0.0, 1.0)
-        fx = a[:, 0] + t * self._d[idx, 0]
-        fy = a[:, 1] + t * self._d[idx, 1]
-        d2 = (p[0] - fx) ** 2 + (p[1] - fy) ** 2
-        return d2, t, raw_t
+    def _project(self, p: NDArray[np.float64], idx: NDArray[np.int64]
+                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        return project_to_segments(p, self._a[idx], self._d[idx], self._u[idx], self._len[idx])
 
     def _global(self, p: NDArray[np.float64], theta1: float) -> tuple[int, float, float]:
         m = len(self._len)
@@ -557,7 +538,7 @@ class PathErrorTracker:
             beyond = 0.0
         heading = float(self._theta_v[seg] + tt * (self._theta_v[seg + 1] - self._theta_v[seg]))
         kappa_p = float(self._kappa_v[seg] + tt * (self._kappa_v[seg + 1] - self._kappa_v[seg]))
-        kappa_v = vehicle_curvature(gamma, self._p)
+        kappa_v = steady_curvature(gamma, self._p)
         s = float(self._s0[seg] + tt * ln)
         if self._closed:
             s = s % self._total

@@ -27,19 +27,18 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 
 from artveh_model.errors import ArtvehError
+from artveh_model.messages import joint_articulation, odom_state, path_points
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 
-from .checked_inputs import CheckedInputNode
 from .converter_core import PathErrorTracker, TrackerConfig
-from artveh_model.messages import path_points
 
 _KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 
 
-class ConverterNode(CheckedInputNode):
+class ConverterNode(ArtvehNode):
     """Publishes [e_d, e_h, e_c] of the front body against the planner's path."""
 
     def __init__(self, **kwargs) -> None:
@@ -61,10 +60,10 @@ class ConverterNode(CheckedInputNode):
                           curvature_baseline=float(baseline)))
         required = {"odom", "joint", "path"} if self.path_per_tick else {"odom", "joint"}
         self.sync = StampSync(required)
-        self.pub = self.create_publisher(Vector3Stamped, "/converter/error_state", STATE_QOS)
-        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
-        self.create_subscription(Path, "/planner/path", self._on_path,
+        self.pub = self.create_publisher(Vector3Stamped, "converter/error_state", STATE_QOS)
+        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
+        self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
+        self.create_subscription(Path, "planner/path", self._on_path,
                                  STATE_QOS if self.path_per_tick else LATCHED_QOS)
         self.answered_ns: int | None = None
         self.cached: Vector3Stamped | None = None
@@ -74,7 +73,7 @@ class ConverterNode(CheckedInputNode):
 
     # ------------------------------------------------------------------ callbacks
     def _on_odom(self, msg: Odometry) -> None:
-        state = self._odom_state(msg)
+        state = self.checked(odom_state(msg), "odometry with NaN/inf")
         if state is None:
             return
         ns = stamp_to_ns(msg.header.stamp)
@@ -87,7 +86,7 @@ class ConverterNode(CheckedInputNode):
         pts = path_points(msg)
         if not self.path_per_tick:
             if pts is None:
-                self._reject("path with NaN/inf or fewer than two distinct points")
+                self.reject("path with NaN/inf or fewer than two distinct points")
                 return
             self.tracker.set_path(pts)
             if self.waiting is not None:
@@ -95,11 +94,16 @@ class ConverterNode(CheckedInputNode):
                 self._answer(done)
             return
         if pts is None:
-            self._reject("path with NaN/inf or fewer than two distinct points (keeping the previous path)")
+            self.reject("path with NaN/inf or fewer than two distinct points (keeping the previous path)")
             if not self.tracker.has_path:
                 return
             pts = _KEEP_PREVIOUS
         self._add("path", stamp_to_ns(msg.header.stamp), pts)
+
+    def _on_joint(self, msg: JointState) -> None:
+        gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
+        if gamma is not None:
+            self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
 
     def _add(self, name: str, ns: int, value) -> None:
         done = self.sync.add(name, ns, value)

@@ -159,7 +159,7 @@ class ObstacleMap:
         keys = (ij[:, 0] << 32) + (ij[:, 1] + (1 << 31))
         uk, first = np.unique(keys, return_index=True)  # first return per cell of this batch
         known = self._keys
-        pos = np.searchsorted(known, uk)
+        pos: NDArray[np.intp] = np.asarray(np.searchsorted(known, uk))
         found = np.zeros(len(uk), dtype=bool)
         if len(known):
             inb = pos < len(known)

@@ -11,7 +11,7 @@ Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
   :class:`~artveh_planner.converter_core.PathErrorTracker`.
 * **Navigation mode** (the scenario has a ``goal``): on ``/vehicle/odom`` (k) +
   ``/vehicle/joint_states`` (k) + ``/scan`` (k) (exact stamps) it calls
-  :meth:`artveh_planner.bug_planner.BugPlanner.update` and publishes ``/planner/path``
+  :meth:`artveh_planner.bug.BugPlanner.update` and publishes ``/planner/path``
   (VOLATILE) and then ``/planner/status``, both stamped ``t_k``. The core replans every
   ``planner.update_period`` and returns its last plan in between, so a path is published
   for every tick (the converter waits for it). The articulation (joint_states) is part of
@@ -22,58 +22,29 @@ Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
 
 Status (diagnostic_msgs/DiagnosticArray, one DiagnosticStatus named ``planner``): level OK
 (``driving``, ``avoiding``, ``goal_reached``), WARN (``unreachable``); message = mode;
-values (strings): ``mode``, ``distance_to_goal`` [m], ``source`` (reference|navigation) and,
-in navigation, ``behaviour``, ``replanned``, ``min_clearance`` [m], ``max_curvature`` [1/m],
-``curvature_limit`` [1/m], ``obstacle_points``, ``obstacles`` (clusters), ``hit_points``,
-``reason``, ``rejected`` (messages rejected so far).
+values encoded by :data:`artveh_model.diagnostics.PLANNER` (``docs/diagnostics.md``):
+``mode``, ``distance_to_goal``, ``source`` and ``rejected`` always, the rest in navigation.
 """
 from __future__ import annotations
 
-import math
-
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState, LaserScan
 
+from artveh_model.diagnostics import PLANNER
 from artveh_model.errors import ArtvehError
+from artveh_model.messages import joint_articulation, odom_state, scan_points_map
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import set_stamp, set_yaw, stamp_to_ns
+from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, declare, run_node
+from artveh_ros.conversions import diagnostic_array, path_msg
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 
-from .bug_planner import BugPlanner, config_from_scenario
-from .checked_inputs import CheckedInputNode
+from .bug import BugPlanner, config_from_scenario
 from .converter_core import PathErrorTracker
-from artveh_model.messages import scan_points_map
-
-def _fmt(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return "inf" if math.isinf(v) else ("nan" if math.isnan(v) else f"{v:.6g}")
-    return str(v)
 
 
-def make_path_msg(points, stamp, frame_id: str = "map") -> Path:
-    """nav_msgs/Path of (N, 2) points; orientations along the polyline's segments."""
-    msg = Path()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    n = len(points)
-    for i in range(n):
-        ps = PoseStamped()
-        ps.header = msg.header
-        ps.pose.position.x = float(points[i][0])
-        ps.pose.position.y = float(points[i][1])
-        j0, j1 = (i, i + 1) if i + 1 < n else (i - 1, i)
-        yaw = math.atan2(points[j1][1] - points[j0][1], points[j1][0] - points[j0][0]) if n > 1 else 0.0
-        set_yaw(ps.pose.orientation, yaw)
-        msg.poses.append(ps)
-    return msg
-
-
-class PlannerNode(CheckedInputNode):
+class PlannerNode(ArtvehNode):
     """Publishes the path to follow and the planner's status."""
 
     def __init__(self, **kwargs) -> None:
@@ -87,44 +58,36 @@ class PlannerNode(CheckedInputNode):
         self.navigation = self.scenario.goal is not None
         self.answered_ns: int | None = None
         self.cached: tuple[Path | None, DiagnosticArray] | None = None
-        self.pub_status = self.create_publisher(DiagnosticArray, "/planner/status", STATE_QOS)
+        self.pub_status = self.create_publisher(DiagnosticArray, "planner/status", STATE_QOS)
         if self.navigation:
             self.core = BugPlanner(*config_from_scenario(self.scenario))
-            self.pub_path = self.create_publisher(Path, "/planner/path", STATE_QOS)
+            self.pub_path = self.create_publisher(Path, "planner/path", STATE_QOS)
             self.sync = StampSync({"odom", "joint", "scan"})
-            self.create_subscription(JointState, "/vehicle/joint_states", self._on_joint, STATE_QOS)
-            self.create_subscription(LaserScan, "/scan", self._on_scan, STATE_QOS)
+            self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
+            self.create_subscription(LaserScan, "scan", self._on_scan, STATE_QOS)
         else:
             if self.scenario.reference is None:
                 raise ArtvehError(f"{path}: the scenario has neither a reference nor a goal")
             self.reference = self.scenario.reference_polyline(spacing)
             self.progress = PathErrorTracker(self.scenario.vehicle_params())
             self.progress.set_path(self.reference)
-            self.pub_path = self.create_publisher(Path, "/planner/path", LATCHED_QOS)
+            self.pub_path = self.create_publisher(Path, "planner/path", LATCHED_QOS)
             stamp = set_stamp(Odometry().header.stamp, 0)
-            self.pub_path.publish(make_path_msg(self.reference, stamp))
-        self.create_subscription(Odometry, "/vehicle/odom", self._on_odom, STATE_QOS)
+            self.pub_path.publish(path_msg(stamp, self.reference))
+        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
         self.get_logger().info(
             f"planner ready: {'navigation to goal' if self.navigation else 'reference'} mode, "
             f"scenario '{self.scenario.name}'")
 
     # ------------------------------------------------------------------ helpers
     def _status(self, stamp, mode: str, values: dict) -> DiagnosticArray:
-        arr = DiagnosticArray()
-        arr.header.stamp = stamp
-        st = DiagnosticStatus()
-        st.name = "planner"
-        st.hardware_id = "artveh"
-        st.level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
-        st.message = mode
-        vals = {"mode": mode, **values, "rejected": self.rejected}
-        st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in vals.items()]
-        arr.status.append(st)
-        return arr
+        level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
+        return diagnostic_array(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected},
+                                level=level, message=mode, hardware_id="artveh")
 
     # ------------------------------------------------------------------ callbacks
     def _on_odom(self, msg: Odometry) -> None:
-        state = self._odom_state(msg)
+        state = self.checked(odom_state(msg), "odometry with NaN/inf")
         if state is None:
             return
         ns = stamp_to_ns(msg.header.stamp)
@@ -145,6 +108,11 @@ class PlannerNode(CheckedInputNode):
             return
         self._add("scan", ns, msg)
 
+    def _on_joint(self, msg: JointState) -> None:
+        gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
+        if gamma is not None:
+            self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
+
     def _add(self, name: str, ns: int, value) -> None:
         done = self.sync.add(name, ns, value)
         if done is not None:
@@ -163,15 +131,15 @@ class PlannerNode(CheckedInputNode):
         gamma = done["joint"]
         pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
         if pts is None:
-            self._reject("scan with non-finite angles (planning without it)")
+            self.reject("scan with non-finite angles (planning without it)")
             pts = None
         result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts)
-        path_msg = make_path_msg(result.path, stamp)
-        self.pub_path.publish(path_msg)  # the converter waits for it; the status is read only by
+        plan = path_msg(stamp, result.path)
+        self.pub_path.publish(plan)  # the converter waits for it; the status is read only by
         # the recorder and the orchestrator
         status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
         self.answered_ns = ns
-        self.cached = (path_msg, status)
+        self.cached = (plan, status)
         self.pub_status.publish(status)
 
 

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from artveh_model.geometry import steady_curvature
 from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
-from artveh_planner.converter_core import PathErrorTracker, TrackerConfig, vehicle_curvature
+from artveh_planner.converter_core import PathErrorTracker, TrackerConfig
 from artveh_planner.errors import PathError, PlannerError
 
 P = VehicleParams(front_length=0.6, rear_length=0.8)
@@ -18,7 +19,7 @@ P = VehicleParams(front_length=0.6, rear_length=0.8)
 
 def gamma_for(kappa: float, p: VehicleParams = P) -> float:
     """Articulation whose steady curvature is kappa."""
-    return brentq(lambda g: vehicle_curvature(g, p) - kappa, -1.4, 1.4)
+    return brentq(lambda g: steady_curvature(g, p) - kappa, -1.4, 1.4)
 
 
 def circle(radius: float, n: int, ccw: bool = True, centre=(0.0, 0.0), phi0: float = 0.0) -> np.ndarray:

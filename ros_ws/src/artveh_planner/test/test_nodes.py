@@ -236,7 +236,7 @@ def test_navigation_mode_planner_and_converter_answer_each_tick(ros, tmp_path, s
             h.joint(ns, 0.0)
             h.pub_scan.publish(scan_msg(ns, ranges))
             h.odom(ns, 0.2 * k, 0.0, 0.0)
-            assert h.spin_until(lambda: len(h.errors) > k), f"tick {k} not answered"
+            assert h.spin_until(lambda k=k: len(h.errors) > k), f"tick {k} not answered"
         stamps = [p.header.stamp.nanosec for p in paths]
         assert stamps[:3] == [0, TS_NS, 2 * TS_NS]
         assert [e.header.stamp.nanosec for e in h.errors[:3]] == stamps[:3]

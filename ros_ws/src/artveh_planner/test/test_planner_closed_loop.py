@@ -16,7 +16,7 @@ from shapely.geometry import LineString, Point, Polygon
 
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import load_scenario
-from artveh_planner.bug_planner import BugPlanner, BugPlannerConfig, config_from_scenario
+from artveh_planner.bug import BugPlanner, BugPlannerConfig, config_from_scenario
 from artveh_planner.closed_loop import run_closed_loop
 from artveh_planner.converter_core import menger_curvature
 from artveh_planner.errors import PlannerError

@@ -11,17 +11,13 @@ from shapely.geometry import Point
 
 from artveh_model.bezier import bezier_curvature, bezier_points
 from artveh_model.footprint import body_polygons
+from artveh_model.geometry import steady_articulation, steady_curvature
 from artveh_model.params import VehicleParams
-from artveh_planner.bug_planner import (
-    _disc_layout,
-    body_clearance,
-    predict_articulation,
-    smooth_waypoints,
-    steady_articulation,
-)
-from artveh_planner.converter_core import menger_curvature, vehicle_curvature
-from artveh_planner.errors import PlannerError
 from artveh_planner import obstacle_map
+from artveh_planner.bug import body_clearance, predict_articulation, smooth_waypoints
+from artveh_planner.bug.footprint import disc_layout
+from artveh_planner.converter_core import menger_curvature
+from artveh_planner.errors import PlannerError
 from artveh_planner.obstacle_map import ObstacleMap
 
 PD = VehicleParams(front_length=0.6, rear_length=0.6, width=0.58, max_articulation=0.523)
@@ -60,7 +56,7 @@ def test_articulation_converges_to_the_steady_value() -> None:
     g = predict_articulation(np.full(200, kappa), 0.1, -0.4, PD)
     assert np.all(np.diff(g) > 0)  # monotone approach
     assert g[-1] == pytest.approx(steady_articulation(kappa, PD), abs=1e-6)
-    assert vehicle_curvature(g[-1], PD) == pytest.approx(kappa, abs=1e-6)
+    assert steady_curvature(g[-1], PD) == pytest.approx(kappa, abs=1e-6)
 
 
 # ----------------------------------------------------------------------------- footprint
@@ -79,7 +75,7 @@ def test_body_clearance_equals_shapely_distance_to_body_polygons() -> None:
 
 
 def test_covering_discs_contain_the_body_rectangles() -> None:
-    cf, cr, rad = _disc_layout(PD, True)
+    cf, cr, rad = disc_layout(PD, True)
     rng = np.random.default_rng(4)
     for offsets, half in ((cf, PD.l1), (cr, PD.l2)):
         local = np.column_stack([rng.uniform(-half, half, 2000), rng.uniform(-0.29, 0.29, 2000)])

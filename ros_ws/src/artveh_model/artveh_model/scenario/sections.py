@@ -2,6 +2,8 @@
 obstacles, sensor, planner and controller (validated pydantic models)."""
 from __future__ import annotations
 
+import math
+
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
@@ -389,6 +391,57 @@ class PlannerConfig(_Model):
     footprint_check: bool = Field(True, description="check both bodies' footprints, not only P1")
     boundary_following: bool = Field(True, description="follow obstacle boundaries when blocked")
     cluster_radius: float = Field(0.3, gt=0, description="scan points closer than this merge [m]")
+    # Beyond the thesis (artveh_planner.bug.config.BugPlannerConfig documents each in full).
+    footprint_clearance: float = Field(0.2, ge=0, description="required clearance of both bodies to sensed points [m]")
+    clearance_slack: float = Field(
+        1e-3, ge=0, description="when already closer than footprint_clearance, a plan may come this much closer [m]")
+    curvature_margin: float = Field(
+        0.95, gt=0, le=1, description="fraction of the articulation-limit curvature the rollouts use")
+    curvature_ramp: float | None = Field(
+        None, gt=0, description="travel from zero to the limit curvature [m]; null: V gmax / max_articulation_rate "
+        "(or curvature_ramp_default without a rate bound)")
+    curvature_ramp_default: float = Field(0.25, gt=0, description="the ramp without an articulation-rate bound [m]")
+    heading_length: float = Field(0.5, gt=0, description="L_h of the heading law kappa = beta / L_h [m]")
+    goal_circle_hysteresis: float = Field(
+        1.2, gt=0, description="straight run while the goal is inside the turning circle ends at this many radii [-]")
+    step3_gain: float = Field(2.0, gt=0, description="Paper D step 3: factor on the steering change (doubling) [-]")
+    step3_initial_turn: float = Field(
+        0.5, gt=0, description="Paper D step 3: smallest |beta| it multiplies, as a fraction of safe_angle [-]")
+    step3_max_repeats: int = Field(8, ge=1, description="Paper D step 3: most repetitions at one waypoint")
+    fan_size: int = Field(7, ge=3, description="constant-curvature fallback candidates (odd)")
+    score_heading_weight: float = Field(1.0, ge=0, description="fallback score: weight of the heading error [-]")
+    score_progress_weight: float = Field(0.3, ge=0, description="fallback score: weight of the goal-distance change [-]")
+    score_side_weight: float = Field(0.4, ge=0, description="fallback score: weight of turning against the side [-]")
+    score_clearance_weight: float = Field(0.2, ge=0, description="fallback score: weight of a clearance shortfall [-]")
+    episode_clear_updates: int = Field(
+        3, ge=1, description="updates with the Paper D path clear that end an avoidance episode")
+    side_cluster_range: float = Field(
+        2.0, gt=0, description="cluster points within this many sensing ranges decide the side to pass [-]")
+    follow_distance: float | None = Field(
+        None, gt=0, description="boundary-following distance [m]; null: max(safe_distance, follow_distance_default)")
+    follow_distance_default: float = Field(2.0, gt=0, description="see follow_distance [m]")
+    follow_lookahead: float = Field(
+        1.0, gt=0, description="boundary following senses the wall this many turning radii ahead of P1 [-]")
+    follow_search_turn: float = Field(
+        0.5, gt=0, description="no wall in range: turn back toward it at this fraction of the planning curvature [-]")
+    revisit_radius: float = Field(2.0, gt=0, description="hit points / the follow start count as revisited within [m]")
+    loop_extra_travel: float = Field(
+        2.0, ge=0, description="the follow loop closes after 2 pi revisit_radius plus this many sensing ranges [-]")
+    loop_heading_tolerance: float = Field(
+        0.5 * math.pi, gt=0, description="... with the heading within this of the follow start's [rad]")
+    progress_eps: float = Field(0.5, ge=0, description="smallest goal-distance improvement that counts [m]")
+    stall_distance: float | None = Field(
+        None, gt=0, description="travel without progress that counts as a loop [m]; null: 2 pi R_min + "
+        "stall_sensing_ranges d_obs")
+    stall_sensing_ranges: float = Field(4.0, ge=0, description="see stall_distance [-]")
+    max_search_distance: float | None = Field(None, gt=0, description="travel before unreachable [m]; null: no budget")
+    min_planning_speed: float = Field(0.1, gt=0, description="waypoints are spaced for at least this speed [m/s]")
+    max_horizon_steps: int = Field(400, ge=1, description="most waypoints of a plan")
+    map_query_margin: float = Field(
+        1.0, ge=0, description="sensed points used lie within the horizon plus the footprint reach plus this [m]")
+    path_spacing: float = Field(0.1, gt=0, description="spacing of the published path's points [m]")
+    check_spacing: float = Field(0.2, gt=0, description="spacing of the exact footprint check along the path [m]")
+    map_resolution: float = Field(0.1, gt=0, description="cell of the obstacle map [m]")
 
 
 class ControllerConfig(_Model):
