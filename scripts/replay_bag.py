@@ -2,10 +2,12 @@
 """replay_bag.py DIR [--rate R] [--topics T ...] [--loop]: republish a bag onto its topics.
 
 Every chosen topic is published with the QoS its publishers offered when it was recorded
-(TRANSIENT_LOCAL for latched topics such as /world/markers), with the recorded timing
-scaled by the rate, byte for byte (the stored CDR is sent as it is). /clock comes from the
-bag, so nodes with use_sim_time follow it; it is replayed even when --topics leaves it out,
-unless --no-clock.
+(TRANSIENT_LOCAL for latched topics such as /world/markers), in log-time order with the
+recorded timing scaled by the rate, byte for byte (the stored CDR is sent as it is). /clock
+comes from the bag, so nodes with use_sim_time follow it; it is replayed even when --topics
+leaves it out, unless --no-clock. The bag is read with the bag layer
+(:func:`artveh_sim.bag.reader.read_raw_bag`), so a bag whose recorder was killed replays up
+to its last complete chunk.
 
 Runs on the ROS_DOMAIN_ID of the environment (with localhost-only discovery); set it to the
 domain of the nodes that should hear the replay.
@@ -29,11 +31,11 @@ def _message_class(msgtype: str):
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
 
 
-def _qos_for(connection):
+def _qos_for(channel):
     """The QoS of the recorded publishers (first one offered), or reliable depth 100."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    offered = list(getattr(connection.ext, "offered_qos_profiles", []) or [])
+    offered = channel.offered_qos
     if not offered:
         return QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     q = offered[0]
@@ -66,14 +68,17 @@ def main() -> int:
     if not args.rate > 0:
         artveh_env.fail(f"--rate must be > 0, got {args.rate}")
 
-    from rosbags.rosbag2 import Reader
+    from artveh_sim.bag.errors import BagReadError
+    from artveh_sim.bag.reader import read_raw_bag
 
     try:
-        reader = Reader(args.bag)
-        reader.open()
-    except Exception as exc:  # rosbags raises several types for missing and corrupt bags
-        artveh_env.fail(f"{args.bag}: cannot read the bag ({exc})")
-    available = {c.topic: c for c in reader.connections}
+        raw = read_raw_bag(args.bag)
+    except BagReadError as exc:
+        artveh_env.fail(f"cannot read the bag ({exc})")
+    if not raw.messages:
+        artveh_env.fail(f"{args.bag}: cannot read the bag (no readable messages{': ' if raw.problems else ''}"
+                        f"{'; '.join(raw.problems)})")
+    available = raw.channels
     chosen = list(available) if not args.topics else list(args.topics)
     unknown = [t for t in chosen if t not in available]
     if unknown:
@@ -91,31 +96,32 @@ def main() -> int:
     pubs = {}
     try:
         for topic in chosen:
-            conn = available[topic]
-            pubs[topic] = node.create_publisher(_message_class(conn.msgtype), topic, _qos_for(conn))
+            channel = available[topic]
+            pubs[topic] = node.create_publisher(_message_class(channel.msgtype), topic, _qos_for(channel))
         if args.wait_subscribers > 0:
             end = time.monotonic() + args.wait_timeout
             while time.monotonic() < end and any(p.get_subscription_count() < args.wait_subscribers
                                                  for p in pubs.values()):
                 rclpy.spin_once(node, timeout_sec=0.05)
-        conns = [available[t] for t in chosen]
+        messages = raw.in_log_order(set(chosen))
         sent = {t: 0 for t in chosen}
-        total = sum(available[t].msgcount for t in chosen)
+        total = len(messages)
         passes = 0
         while True:
             passes += 1
             t_bag0 = None
             wall0 = time.monotonic()
             last_report = wall0
-            for conn, t_ns, raw in reader.messages(connections=conns):
+            for m in messages:
+                t_ns = m.log_time
                 if t_bag0 is None:
                     t_bag0 = t_ns
                 due = wall0 + (t_ns - t_bag0) * 1e-9 / args.rate
                 delay = due - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
-                pubs[conn.topic].publish(bytes(raw))
-                sent[conn.topic] += 1
+                pubs[m.topic].publish(m.data)
+                sent[m.topic] += 1
                 now = time.monotonic()
                 if not args.quiet and now - last_report > 2.0:
                     last_report = now
@@ -132,7 +138,6 @@ def main() -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        reader.close()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

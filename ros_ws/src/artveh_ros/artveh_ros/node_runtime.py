@@ -10,14 +10,17 @@ ignores SIGINT, so it is not used.)
 from __future__ import annotations
 
 import gc
+import signal
 import sys
+from types import FrameType
 from typing import Any, Callable, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from artveh_model.errors import ArtvehError
@@ -56,6 +59,10 @@ class ArtvehNode(Node):
         self.rejected += 1
         self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
 
+    def finish(self, executor: Executor) -> None:
+        """Called by :func:`run_node` (``graceful_stop``) after a stop signal, before
+        ``destroy_node``, with the context still valid (default: nothing)."""
+
     def checked(self, value: T | None, what: str) -> T | None:
         """``value``; when it is None (the parser refused the message), reject ``what`` first."""
         if value is None:
@@ -77,8 +84,32 @@ def declare(node: Node, name: str, default: Any, description: str, read_only: bo
         name, default, ParameterDescriptor(description=description, read_only=read_only)).value
 
 
-def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None) -> None:
-    """Create a node and spin it until SIGINT or shutdown.
+class _StopSignals:
+    """SIGINT/SIGTERM as a request to stop at a safe point (``graceful_stop``): the first sets
+    :attr:`requested`, a second raises KeyboardInterrupt at once."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous: dict[int, Any] = {}
+
+    def install(self) -> None:
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._previous[s] = signal.signal(s, self._on_signal)
+
+    def _on_signal(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002 - signal API
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def restore(self) -> None:
+        for s, h in self._previous.items():
+            signal.signal(s, h)
+        self._previous.clear()
+
+
+def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None, *,
+             graceful_stop: bool = False) -> None:
+    """Create a node and spin it until SIGINT/SIGTERM or shutdown.
 
     A configuration problem (:class:`ArtvehError`, e.g. a bad scenario file) is printed as
     one line and exits with code 2, never a traceback.
@@ -87,11 +118,19 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         name: the executable's name, for error lines.
         factory: builds the node (after ``rclpy.init``).
         args: command-line arguments for rclpy (default ``sys.argv``).
+        graceful_stop: rclpy's signal handlers shut the ROS context down at once, so nothing
+            queued can be taken after a signal. With ``graceful_stop`` the first SIGINT or
+            SIGTERM ends spinning at a point between callbacks with the context still valid,
+            and :meth:`ArtvehNode.finish` runs (the recorder drains its queues there); a
+            second signal cuts it short.
     """
-    rclpy.init(args=args)
+    stop = _StopSignals() if graceful_stop else None
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if stop else None)
     node = None
     executor = None
     try:
+        if stop is not None:
+            stop.install()
         executor = SingleThreadedExecutor()
         node = factory()
         executor.add_node(node)
@@ -99,10 +138,16 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         # the cyclic collector's full passes scan only what the run allocates.
         gc.collect()
         gc.freeze()
-        executor.spin()
+        if stop is None:
+            executor.spin()
+        else:
+            while rclpy.ok() and not stop.requested:
+                executor.spin_once(timeout_sec=0.1)
+            if isinstance(node, ArtvehNode):
+                node.finish(executor)
     except ArtvehError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
-        raise SystemExit(EXIT_INVALID)
+        raise SystemExit(EXIT_INVALID) from None
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -110,4 +155,6 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             executor.shutdown()
         if node is not None:
             node.destroy_node()
+        if stop is not None:
+            stop.restore()
         rclpy.try_shutdown()

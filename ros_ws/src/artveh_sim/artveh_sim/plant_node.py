@@ -32,7 +32,7 @@ from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
 from artveh_ros.conversions import diagnostic_array, relative_topic
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
-from artveh_sim.bag_writer import cdr_leading_stamp_ns
+from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.world_markers import world_markers
 

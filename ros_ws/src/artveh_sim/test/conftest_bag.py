@@ -12,9 +12,16 @@ from typing import Any
 
 import numpy as np
 
-from artveh_sim.bag_writer import DEFAULT_TOPICS, LATCHED_TOPICS, Rosbag2McapWriter, jazzy_typestore, make_qos
+from artveh_model.stamps import NS_PER_S
+from artveh_sim.bag.qos import make_qos
+from artveh_sim.bag.topics import RECORDED, topic
+from artveh_sim.bag.typestore import jazzy_typestore
+from artveh_sim.bag.writer import Rosbag2McapWriter
 
-NS = 1_000_000_000
+#: Topic -> type of every recorded topic of the table.
+RECORDED_TYPES: dict[str, str] = {t: topic(t).msgtype for t in RECORDED}
+
+NS = NS_PER_S
 
 
 class Msgs:
@@ -164,14 +171,14 @@ def write_run_bag(
         if scenario is not None:
             w.attach_scenario(scenario)
         q = [make_qos(depth=50)]
-        for topic, typ in DEFAULT_TOPICS.items():
-            w.add_topic(topic, typ, [make_qos(depth=1, durability="transient_local")]
-                        if topic in LATCHED_TOPICS else q)
+        for name, typ in RECORDED_TYPES.items():
+            w.add_topic(name, typ, [make_qos(depth=1, durability="transient_local")]
+                        if topic(name).may_be_latched else q)
         w.write("/world/markers", m.cdr(m.markers()), 0)
         w.write("/planner/path", m.cdr(m.path(0, [[0, 0], [1, 0]])), 0)
 
-        def put(topic: str, msg: Any, ns: int) -> None:
-            w.write(topic, m.cdr(msg), ns)
+        def put(name: str, msg: Any, ns: int) -> None:
+            w.write(name, m.cdr(msg), ns)
 
         for k in range(n):
             ns = k * step

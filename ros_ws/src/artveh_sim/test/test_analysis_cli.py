@@ -34,13 +34,13 @@ def bags(tmp_path: Path) -> dict[str, Path]:
         out[name] = tmp_path / name
         write_run_bag(out[name], circle_trajectory(radius, (0.0, 10.0), 1.0, 150, 0.2),
                       scenario=circle_scenario(name=f"circle_{name}"), modes=[1 + k // 50 for k in range(150)],
-                      mpc_values=lambda k: {"solve_time_ms": 2.0}, error_state=lambda k: (0.0, 0.0, 0.0),
+                      mpc_values=lambda _: {"solve_time_ms": 2.0}, error_state=lambda _: (0.0, 0.0, 0.0),
                       slip=(0.05, -0.02) if name == "slip" else (0.0, 0.0))
     n = 60
     X = np.column_stack([np.minimum(np.arange(n) * 0.2, 9.8), np.zeros(n), np.zeros(n), np.full(n, 0.1)])
     out["nav"] = tmp_path / "nav"
-    write_run_bag(out["nav"], X, scenario=NAV, planner_mode=lambda k: "driving",
-                  scans=lambda k: [2.0] * 60 + [math.inf] * 300)
+    write_run_bag(out["nav"], X, scenario=NAV, planner_mode=lambda _: "driving",
+                  scans=lambda _: [2.0] * 60 + [math.inf] * 300)
     return out
 
 

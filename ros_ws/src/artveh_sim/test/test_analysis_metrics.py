@@ -144,7 +144,7 @@ def test_mpc_modes_solve_times_fallbacks_and_duplicates(tmp_path: Path) -> None:
     bag = _circle_bag(
         tmp_path, "mpc", n=n, modes=modes,
         mpc_values=lambda k: {"solve_time_ms": float(k % 100) + 1.0, "fallback_level": 2 if k in (10, 11) else 0},
-        error_state=lambda k: (0.05, -0.01, 0.0), duplicate_every=5,
+        error_state=lambda _: (0.05, -0.01, 0.0), duplicate_every=5,
     )
     run = load_run(bag)
     assert len(run.odom) == n and run.duplicates["/vehicle/odom"] == n // 5
@@ -171,7 +171,7 @@ def test_navigation_goal_reached_and_path_ratio(tmp_path: Path) -> None:
     X = np.column_stack([xs, np.zeros(n), np.zeros(n), np.zeros(n)])
     bag = tmp_path / "nav"
     write_run_bag(bag, X, scenario=sc, planner_mode=lambda k: "goal_reached" if k >= 49 else "driving",
-                  scans=lambda k: [3.0 - 0.2] * 90 + [math.inf] * 270)
+                  scans=lambda _: [3.0 - 0.2] * 90 + [math.inf] * 270)
     run = load_run(bag)
     assert run.kind == "navigation"
     m = compute_metrics(run)

@@ -1,4 +1,4 @@
-"""Round trips of artveh_sim.bag_writer: rosbags, mcap + mcap_ros2, our reader; crash safety."""
+"""Round trips of the bag layer (artveh_sim.bag): rosbags, mcap + mcap_ros2, our reader; crash safety."""
 from __future__ import annotations
 
 import math
@@ -14,18 +14,15 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest_bag import NS, Msgs, circle_scenario
+from conftest_bag import NS, RECORDED_TYPES, Msgs, circle_scenario
 
-from artveh_sim.analysis.bag_reader import read_raw_bag
-from artveh_sim.bag_writer import (
-    BagWriterError,
-    DEFAULT_TOPICS,
-    Rosbag2McapWriter,
-    cdr_leading_stamp_ns,
-    jazzy_typestore,
-    make_qos,
-    recover_bag,
-)
+from artveh_sim.bag.cdr import cdr_leading_stamp_ns
+from artveh_sim.bag.errors import BagWriterError
+from artveh_sim.bag.qos import make_qos
+from artveh_sim.bag.reader import read_raw_bag
+from artveh_sim.bag.recovery import recover_bag
+from artveh_sim.bag.typestore import jazzy_typestore
+from artveh_sim.bag.writer import Rosbag2McapWriter
 
 PKG_PATHS = os.pathsep.join(
     str(Path(__file__).resolve().parents[2] / p) for p in ("artveh_model", "artveh_sim")
@@ -62,7 +59,7 @@ def _write_sample_bag(path: Path) -> list[tuple[str, object, int]]:
     msgs = _sample_messages(m)
     with Rosbag2McapWriter(path) as w:
         w.attach_scenario(circle_scenario(), source="synthetic.yaml")
-        for topic, typ in DEFAULT_TOPICS.items():
+        for topic, typ in RECORDED_TYPES.items():
             dur = "transient_local" if topic == "/world/markers" else "volatile"
             w.add_topic(topic, typ, [make_qos(depth=50, durability=dur)])
         for topic, msg, ns in msgs:
@@ -103,7 +100,7 @@ def test_round_trip_rosbags(tmp_path: Path) -> None:
 
     with AnyReader([bag]) as reader:
         assert reader.message_count == len(msgs)
-        assert {c.topic: c.msgtype for c in reader.connections} == DEFAULT_TOPICS
+        assert {c.topic: c.msgtype for c in reader.connections} == RECORDED_TYPES
         got = [(c.topic, t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages()]
         durabilities = {c.topic: c.ext.offered_qos_profiles[0].durability.name for c in reader.connections}
     assert durabilities["/world/markers"] == "TRANSIENT_LOCAL"
@@ -247,7 +244,8 @@ def test_time_based_flush_with_injected_clock(tmp_path: Path) -> None:
 _KILL_WRITER = textwrap.dedent(
     """
     import sys, time
-    from artveh_sim.bag_writer import Rosbag2McapWriter, jazzy_typestore
+    from artveh_sim.bag.typestore import jazzy_typestore
+    from artveh_sim.bag.writer import Rosbag2McapWriter
     ts = jazzy_typestore()
     Int32 = ts.types["std_msgs/msg/Int32"]
     w = Rosbag2McapWriter(sys.argv[1], flush_interval=float(sys.argv[2])).open()

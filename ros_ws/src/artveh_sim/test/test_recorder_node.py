@@ -15,7 +15,7 @@ import yaml
 from conftest_bag import NS, circle_scenario
 
 from artveh_sim.analysis import load_run
-from artveh_sim.analysis.bag_reader import read_raw_bag
+from artveh_sim.bag.reader import read_raw_bag
 
 rclpy = pytest.importorskip("rclpy")
 
@@ -71,7 +71,7 @@ def _publish_ticks(ex: SingleThreadedExecutor, rec: Recorder, pubs: dict, ticks:
     for k in range(ticks):
         ns = k * TICK
         pubs["clock"].publish(Clock(clock=_t(ns)))
-        assert _spin_until(ex, lambda: rec.writer.message_counts.get("/clock", 0) == k + 1)
+        assert _spin_until(ex, lambda k=k: rec.writer.message_counts.get("/clock", 0) == k + 1)
         slip = Vector3Stamped()
         slip.header.stamp, slip.vector.x, slip.vector.y = _t(ns), 0.01 * k, -0.02
         pubs["slip"].publish(slip)
@@ -149,6 +149,47 @@ def test_recorder_in_process(context: object, tmp_path: Path) -> None:
     run = load_run(bag)
     assert run.name == "rec_test" and run.scenario is not None and len(run.odom) == 10
     assert list(run.mode.mode) == [1 + k % 3 for k in range(10)]
+
+
+def test_recorder_in_a_namespace_records_its_graph_under_resolved_names(context: object, tmp_path: Path) -> None:
+    ctx = context
+    bag = tmp_path / "bag"
+    pub = rclpy.create_node("test_publisher", context=ctx)
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+    markers = pub.create_publisher(MarkerArray, "/truck2/world/markers", latched)
+    markers.publish(MarkerArray(markers=[Marker(ns="goal")]))
+    rec = Recorder(context=ctx, namespace="/truck2", parameter_overrides=[
+        Parameter("output_dir", value=str(bag)),
+        Parameter("topics", value=["/clock", "/vehicle/odom", "/world/markers"]),
+    ])
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(pub)
+    try:
+        clock = pub.create_publisher(Clock, "/clock", 50)  # /clock stays absolute in a namespace
+        odom = pub.create_publisher(Odometry, "/truck2/vehicle/odom", 50)
+        other = pub.create_publisher(Odometry, "/vehicle/odom", 50)  # another graph's: not recorded
+        assert _spin_until(ex, lambda: clock.get_subscription_count() >= 1 and odom.get_subscription_count() >= 1)
+        assert other.get_subscription_count() == 0
+        for k in range(5):
+            clock.publish(Clock(clock=_t(k * TICK)))
+            o = Odometry()
+            o.header.stamp = _t(k * TICK)
+            odom.publish(o)
+            other.publish(o)
+        want = {"/clock": 5, "/truck2/vehicle/odom": 5, "/truck2/world/markers": 1}
+        assert _spin_until(ex, lambda: rec.writer.message_counts == want), rec.writer.message_counts
+        status = pub.get_publishers_info_by_topic("/truck2/recorder/status")
+        assert len(status) == 1 and status[0].node_namespace == "/truck2"
+        rec.close()
+    finally:
+        ex.shutdown()
+        rec.destroy_node()
+        pub.destroy_node()
+    raw = read_raw_bag(bag)
+    assert raw.counts() == want
+    assert raw.channels["/truck2/vehicle/odom"].msgtype == "nav_msgs/msg/Odometry"
+    assert raw.channels["/truck2/world/markers"].offered_qos[0].durability.name == "TRANSIENT_LOCAL"
 
 
 def test_recorder_parameter_errors(context: object, tmp_path: Path) -> None:

@@ -10,16 +10,22 @@ Public API (what scripts call)::
     write_figures(run, "plots/")                    # PNGs chosen by the run's kind
     write_overlay([run, twin], "plots/")            # several runs on common axes
 
-Submodules: :mod:`.bag_reader` (reading, decoding, time series), :mod:`.metrics` (the one
-metrics schema of every run kind), :mod:`.figures` (matplotlib figures, Agg backend).
+Submodules: :mod:`.run_data` (a bag as a :class:`RunData`), :mod:`.series` (the time series
+and their construction from decoded messages), :mod:`.metrics` (the one metrics schema of
+every run kind), :mod:`.figures` (matplotlib figures, Agg backend). Reading the bag itself
+is the bag layer's, :mod:`artveh_sim.bag` (:func:`read_raw_bag` is re-exported here).
 """
 from __future__ import annotations
 
-from .bag_reader import BagReadError, RawBag, RunData, load_run, read_raw_bag
+from typing import Any
+
+from ..bag.errors import BagReadError
+from ..bag.reader import RawBag, read_raw_bag
 from .metrics import METRICS_SCHEMA, RunMetrics, compute_metrics, format_table, tracking_errors
+from .run_data import RunData, load_run
 
 
-def __getattr__(name: str):  # figures are imported lazily: matplotlib is slow to import
+def __getattr__(name: str) -> Any:  # figures are imported lazily: matplotlib is slow to import
     if name in ("write_figures", "write_overlay"):
         from . import figures
 

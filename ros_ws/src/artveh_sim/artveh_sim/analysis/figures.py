@@ -24,13 +24,14 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, Polygon as MplPolygon
+from matplotlib.patches import Circle
+from matplotlib.patches import Polygon as MplPolygon
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from artveh_model.footprint import body_polygons
 
-from .bag_reader import RunData
 from .metrics import tracking_errors
+from .run_data import RunData
 
 __all__ = [
     "fig_articulation",
@@ -298,7 +299,7 @@ def fig_overlay_series(runs: Sequence[RunData]) -> Figure:
     for r in with_ref:
         st, e_d, _ = tracking_errors(r)  # type: ignore[misc]
         axs[1].plot(st * 1e-9, e_d, lw=1.0, label=_label(r))
-    _finish_time_axes(axs, ("gamma [rad]", "e_d [m]"), "runs compared")
+    _finish_time_axes(list(axs), ("gamma [rad]", "e_d [m]"), "runs compared")
     return fig
 
 

@@ -1,6 +1,6 @@
 """Metrics of a run, one schema for every scenario kind (ROS-free).
 
-:func:`compute_metrics` turns a :class:`~artveh_sim.analysis.bag_reader.RunData` into a
+:func:`compute_metrics` turns a :class:`~artveh_sim.analysis.run_data.RunData` into a
 :class:`RunMetrics`; every field is always present, ``None`` where it does not apply (no
 obstacles, no reference, no goal, no MPC diagnostics, no twin). ``RunMetrics.to_dict()`` is
 JSON-ready (NaN/inf become None).
@@ -25,9 +25,10 @@ Definitions (choices written down here and in the docs):
     * Control effort: RMS of the measured articulation rate (joint states) and of the
       commanded one (/vehicle/cmd_articulation).
     * Mode switches: changes of /mpc/mode between consecutive samples.
-    * Solve time: the first /mpc/diagnostics key matching ``solve.?time``; milliseconds
-      when the key says ``ms``, microseconds for ``us``, else seconds; reported in ms.
-    * Fallbacks: the first key matching ``fallback``; ticks with a value > 0, and per level.
+    * Solve time: the /mpc/diagnostics keys ``solve_time_ms`` (wall) and ``solve_cpu_ms``
+      (thread CPU), converted from the unit the MPC schema declares
+      (:data:`artveh_model.diagnostics.MPC`); reported in ms.
+    * Fallbacks: the key ``fallback_level``; ticks with a value > 0, and per level.
     * Navigation: reached when |P1 - goal| <= goal tolerance at some sample (the first such
       time is ``goal_time_s``), or when the planner reported ``goal_reached``; the path
       length is P1's up to the goal time (whole run when not reached); the straight line
@@ -39,19 +40,21 @@ Definitions (choices written down here and in the docs):
 from __future__ import annotations
 
 import math
-import re
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
 
 from artveh_model.angles import wrap_angle
+from artveh_model.diagnostics import MPC
 from artveh_model.footprint import body_polygons
+from artveh_model.geometry import project_to_segments
 from artveh_model.metrics import trajectory_rmse
 
-from .bag_reader import RunData
+from .run_data import RunData
 
 __all__ = [
     "METRICS_SCHEMA",
@@ -259,12 +262,12 @@ def reference_errors_polyline(
     if n == 0 or len(A) == 0:
         return e_d, e_h
 
+    unit = seg / seg_len[:, None]
+
     def nearest(p: NDArray[np.float64], idx: NDArray[np.intp], earliest_within: float | None = None
                 ) -> tuple[int, float, float]:
-        a, v, L = A[idx], seg[idx], seg_len[idx]
-        u = np.clip(np.einsum("ij,ij->i", p - a, v) / (L * L), 0.0, 1.0)
-        q = a + u[:, None] * v
-        dist = np.hypot(p[0] - q[:, 0], p[1] - q[:, 1])
+        d2, u, _ = project_to_segments(p, A[idx], seg[idx], unit[idx], seg_len[idx])
+        dist = np.sqrt(d2)
         j = int(np.argmin(dist))
         if earliest_within is not None:
             # the first point along the path among those nearly as near as the nearest
@@ -360,21 +363,18 @@ def clearances(run: RunData) -> Clearances | None:
 # ============================================================================ metrics
 
 
-def _solve_times_ms(run: RunData) -> NDArray[np.float64] | None:
-    keys = run.mpc.find(r"solve.?time")
-    if not keys:
+#: The MPC diagnostics keys the metrics read (declared in artveh_model.diagnostics.MPC).
+_SOLVE_TIME, _SOLVE_CPU, _FALLBACK = "solve_time_ms", "solve_cpu_ms", "fallback_level"
+#: Milliseconds per unit of a declared time.
+_MS_PER_UNIT = {"s": 1e3, "ms": 1.0, "us": 1e-3}
+
+
+def _times_ms(run: RunData, key: str) -> NDArray[np.float64] | None:
+    """The finite values of an MPC time key in ms (its unit from the schema), or None when absent."""
+    vals = run.mpc.values.get(key)
+    if vals is None:
         return None
-    key = keys[0]
-    vals = run.mpc.values[key]
-    low = key.lower()
-    if re.search(r"(^|[_\W])ms($|[_\W])", low) or low.endswith("ms"):
-        scale = 1.0
-    elif re.search(r"(^|[_\W])us($|[_\W])", low) or low.endswith("us"):
-        scale = 1e-3
-    else:
-        scale = 1e3
-    v = vals[np.isfinite(vals)] * scale
-    return v
+    return vals[np.isfinite(vals)] * _MS_PER_UNIT[MPC.unit(key)]
 
 
 def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
@@ -450,20 +450,18 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
         m.mode_switches = int(np.sum(modes[1:] != modes[:-1]))
         uniq, cnt = np.unique(modes, return_counts=True)
         m.mode_samples = {str(int(u)): int(c) for u, c in zip(uniq, cnt)}
-    st = _solve_times_ms(run)
+    st = _times_ms(run, _SOLVE_TIME)
     if st is not None and st.size:
         m.solves = int(st.size)
         m.solve_time_p50_ms = float(np.percentile(st, 50))
         m.solve_time_p99_ms = float(np.percentile(st, 99))
         m.solve_time_max_ms = float(np.max(st))
-    cpu = run.mpc.values.get("solve_cpu_ms")
-    if cpu is not None and np.isfinite(cpu).any():
-        c = cpu[np.isfinite(cpu)]
-        m.solve_cpu_p50_ms, m.solve_cpu_p99_ms = (float(np.percentile(c, q)) for q in (50, 99))
-        m.solve_cpu_max_ms = float(np.max(c))
-    fb_keys = run.mpc.find(r"fallback")
-    if fb_keys:
-        fb = run.mpc.values[fb_keys[0]]
+    cpu = _times_ms(run, _SOLVE_CPU)
+    if cpu is not None and cpu.size:
+        m.solve_cpu_p50_ms, m.solve_cpu_p99_ms = (float(np.percentile(cpu, q)) for q in (50, 99))
+        m.solve_cpu_max_ms = float(np.max(cpu))
+    fb = run.mpc.values.get(_FALLBACK)
+    if fb is not None:
         fb = fb[np.isfinite(fb)]
         m.fallback_ticks = int(np.sum(fb > 0))
         u, c = np.unique(fb, return_counts=True)
@@ -485,7 +483,7 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
         if reached_geo:
             k = int(np.argmax(within))
         elif planner_said is not None:
-            k = int(min(np.searchsorted(odom.stamp_ns, planner_said), n - 1))
+            k = min(int(np.searchsorted(odom.stamp_ns, planner_said)), n - 1)
         else:
             k = n - 1
         m.goal_time_s = float(odom.t[k]) if m.goal_reached else None

@@ -1,0 +1,23 @@
+"""The bag layer (ROS-free): topic table, QoS, CDR stamps, writer, reader, recovery.
+
+Modules, each importing only those listed before it (no cycle)::
+
+    topics      the contract's topic table: TOPICS, topic(), published_by(), RECORDED
+    errors      BagError, BagReadError, BagWriterError
+    cdr         STAMPED_TYPES, cdr_leading_stamp_ns() (a stamp from CDR bytes)
+    qos         make_qos(), qos_to_dicts(), parse_qos(): QoS as rosbag2 stores it
+    typestore   jazzy_typestore(), MessageDecoder (Jazzy types + the bag's definitions)
+    writer      Rosbag2McapWriter: a rosbag2 directory with one zstd MCAP file
+    reader      read_raw_bag() -> RawBag: channels, raw messages, attachments, metadata
+    recovery    recover_bag(): a complete copy of a bag whose writer was killed
+
+This package imports only the topic table eagerly (the orchestrator and nodes import it;
+mcap and rosbags load with the modules that need them). The analysis view of a run
+(numpy series) is :mod:`artveh_sim.analysis`, built on :mod:`.reader`.
+"""
+
+from __future__ import annotations
+
+from .topics import RECORDED, TOPICS, TopicSpec, published_by, topic
+
+__all__ = ["RECORDED", "TOPICS", "TopicSpec", "published_by", "topic"]
