@@ -1,6 +1,6 @@
 """Fixtures shared by every test of the suite (pytest.ini's rootdir, so it applies to all).
 
-* ``ros_domain``: a ``ROS_DOMAIN_ID`` of :data:`artveh_env.TEST_DOMAINS` held for the test
+* ``ros_domain``: a ``ROS_DOMAIN_ID`` of :data:`artveh_bringup.domains.TEST_DOMAINS` held for the test
   (flock'ed: no other test or run on this machine uses it meanwhile), with localhost-only
   discovery, set in the environment before anything initialises rclpy.
 * ``ros``: rclpy initialised on that domain for the test, shut down afterwards.
@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import pytest
 
-import artveh_env
+from artveh_bringup.domains import TEST_DOMAINS, try_lease_domain_id
 
 if TYPE_CHECKING:
     from rclpy.executors import Executor
@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 @pytest.fixture
 def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
     """A private ROS domain id for this test, localhost-only discovery."""
-    lease = artveh_env.try_lease_domain_id(artveh_env.TEST_DOMAINS)
+    lease = try_lease_domain_id(TEST_DOMAINS)
     if lease is None:
         pytest.skip("no free ROS_DOMAIN_ID for tests (every one of 100..232 is held)")
     with lease:

@@ -63,7 +63,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--round-trips", type=int, default=2000)
     args = parser.parse_args()
-    lease = artveh_env.lease_domain_id()
+    from artveh_bringup.domains import lease_domain_id
+
+    lease = lease_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(lease.domain_id)
     base = None
     for kind in ("single", "single_no_param_services", "events"):

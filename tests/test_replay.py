@@ -11,7 +11,9 @@ from pathlib import Path
 
 import pytest
 
-import artveh_env
+from artveh_bringup.domains import lease_domain_id
+from artveh_bringup.executables import executable_command
+
 from graph_runs import ROOT, read_messages, run_scenario, write_scenario
 
 pytestmark = pytest.mark.graph
@@ -76,7 +78,7 @@ def test_replay_delivers_the_bag_byte_identical(closed_loop_bag):
               "/mpc/diagnostics": "diagnostic_msgs/msg/DiagnosticArray", "/world/markers":
               "visualization_msgs/msg/MarkerArray"}
     recorded = read_messages(closed_loop_bag)
-    with artveh_env.lease_domain_id() as lease:
+    with lease_domain_id() as lease:
         listener = RawListener(lease.domain_id, topics)
         try:
             p = _replay(closed_loop_bag, lease.domain_id, "--rate", "10", "--topics", *topics,
@@ -94,10 +96,9 @@ def test_replay_delivers_the_bag_byte_identical(closed_loop_bag):
 
 
 def test_replayed_inputs_give_back_the_recorded_commands(closed_loop_bag):
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+    from artveh_sim.bag.typestore import jazzy_typestore
 
-    store = get_typestore(Stores.ROS2_JAZZY)
+    store = jazzy_typestore()
 
     def commands(raws: list[bytes]) -> dict[int, float]:
         out = {}
@@ -108,9 +109,9 @@ def test_replayed_inputs_give_back_the_recorded_commands(closed_loop_bag):
 
     recorded = commands([raw for _, raw in read_messages(closed_loop_bag)["/vehicle/cmd_articulation"]])
     inputs = ["/vehicle/odom", "/vehicle/slip", "/vehicle/joint_states", "/converter/error_state"]
-    with artveh_env.lease_domain_id() as lease:
+    with lease_domain_id() as lease:
         env = dict(os.environ, ROS_DOMAIN_ID=str(lease.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        cmd = artveh_env.executable_command("artveh_mpc", "mpc", [
+        cmd = executable_command("artveh_mpc", "mpc", [
             "--ros-args", "-p", f"scenario_file:={closed_loop_bag / 'scenario.yaml'}", "-p", "use_sim_time:=true"])
         mpc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         listener = RawListener(lease.domain_id, {"/vehicle/cmd_articulation": "sensor_msgs/msg/JointState"})

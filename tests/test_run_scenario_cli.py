@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-
 from graph_runs import SCENARIOS, run_cli, write_scenario
 
 pytestmark = pytest.mark.graph
@@ -15,7 +14,7 @@ def _bad(tmp_path, name: str, **changes) -> str:
 
 CASES = {
     "missing_file": lambda tmp: str(tmp / "nope.yaml"),
-    "unknown_name": lambda tmp: "no_such_scenario",
+    "unknown_name": lambda _tmp: "no_such_scenario",
     "unknown_key": lambda tmp: _bad(tmp, "unknown_key", colour="red"),
     "negative_length": lambda tmp: _bad(tmp, "neg", vehicle={"front_length": -0.6, "rear_length": 0.8,
                                                              "width": 0.58, "max_articulation": 0.785}),
@@ -54,8 +53,19 @@ def test_negative_seed_is_refused(tmp_path):
     assert p.returncode == 2 and "--seed" in p.stderr
 
 
-def test_scenario_schema_doc_is_current():
-    from graph_runs import ROOT
+def test_contract_docs_are_current():
+    """docs/scenario-schema.md and docs/diagnostics.md are what scripts/contract_docs.py generates."""
+    p = run_cli("contract_docs.py", "--check", timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
 
-    p = run_cli("scenario_schema.py", "--check", str(ROOT / "docs" / "scenario-schema.md"), timeout=120)
-    assert p.returncode == 0, p.stderr
+
+def test_ros2_run_entry_points(tmp_path):
+    """``ros2 run artveh_bringup run_scenario`` is the same command line (installed executable)."""
+    p = run_cli("ros2run", "artveh_bringup", "run_scenario", str(tmp_path / "nope.yaml"), "--out",
+                str(tmp_path / "out"), timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("[bootstrap]")]
+    assert lines == [f"error: {tmp_path / 'nope.yaml'}: no such file"]
+    assert not (tmp_path / "out").exists()
+    p = run_cli("ros2run", "artveh_bringup", "reproduce_thesis", "--only", "paper_z", timeout=120)
+    assert p.returncode == 2 and "--only: 'paper_z' is neither a paper" in p.stderr, p.stderr

@@ -1,5 +1,6 @@
-"""The thesis-reproduction report: PER data, verdict criteria, and the report builder on
-synthetic bags (ROS-free); one slow test runs a real short scenario through the script."""
+"""The thesis-reproduction report (artveh_bringup.report): PER data, verdict criteria, and the
+report builder on synthetic bags (ROS-free); one slow test runs a real short scenario through
+the script. Unit tests of the report's modules: ros_ws/src/artveh_bringup/test."""
 
 from __future__ import annotations
 
@@ -16,8 +17,9 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "ros_ws" / "src" / "artveh_sim" / "test"))
 
-import thesis_report as tr  # noqa: E402
-from conftest_bag import circle_trajectory, steady_gamma, write_run_bag  # noqa: E402
+import artveh_bringup.report as tr  # noqa: E402
+from artveh_model.metrics import positioning_error_ratio  # noqa: E402
+from conftest_bag import circle_trajectory, write_run_bag  # noqa: E402
 
 SCENARIOS = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -90,7 +92,7 @@ def test_reciprocal_is_the_turning_rate_ratio():
     g, b, a, lf, lr = 0.8, 0.05, 0.03, 0.6, 0.8
     rate_noslip = math.sin(g) / (lf * math.cos(g) + lr)
     rate_slip = math.sin(g + b - a) / (lf * math.cos(g - a) + lr * math.cos(a))
-    per21 = tr.positioning_error_ratio(g, b, a, lf, lr)
+    per21 = positioning_error_ratio(g, b, a, lf, lr)
     assert per21 == pytest.approx(1 - rate_noslip / rate_slip, rel=1e-12)  # eq 21 as printed
     assert tr.per_reciprocal(per21) == pytest.approx(1 - rate_slip / rate_noslip, rel=1e-12)
     assert np.allclose(tr.per_reciprocal(np.array([per21, 0.0])), [1 - rate_slip / rate_noslip, 0.0])
@@ -201,7 +203,7 @@ def _tracking_run(root: Path, name: str, ed_amp: float, controller: str, n: int 
     modes = [1 + (k // 50) % 3 for k in range(n)] if controller.startswith("{type: switching") else [1] * n
     write_run_bag(d, X, scenario=text, modes=modes, slip=(0.02, 0.02),
                   error_state=lambda k: (float(off[k]), 0.0, 0.0),
-                  mpc_values=lambda k: {"solve_time_ms": 1.0, "fallback_level": 0})
+                  mpc_values=lambda _k: {"solve_time_ms": 1.0, "fallback_level": 0})
     _summary(d, name, (n - 1) * 0.2)
     return d
 
@@ -249,7 +251,7 @@ def _nav_run(root: Path, name: str, d_min: float, bump: float, wiggle: float, re
     X = np.column_stack([x, y, th, np.gradient(th) * 5.0])
     d = root / name
     write_run_bag(d, X, scenario=_nav_text(name, d_min),
-                  scans=lambda k: [2.5 if j % 7 == 0 else float("inf") for j in range(36)],
+                  scans=lambda _k: [2.5 if j % 7 == 0 else float("inf") for j in range(36)],
                   planner_mode=lambda k: "goal_reached" if reach and k == len(x) - 1 else "driving")
     _summary(d, name, (len(x) - 1) * 0.2, outcome="goal_reached" if reach else "duration")
     return d

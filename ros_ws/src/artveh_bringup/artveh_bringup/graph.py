@@ -1,0 +1,125 @@
+"""The node graph of a scenario, in place of a launch file, and when it counts as connected.
+
+Pure: which nodes a scenario needs with their parameters (:func:`graph_for`), their
+``--ros-args`` (:func:`ros_args`), and whether the graph is ready from what the monitor
+observed (:func:`readiness`). The topics each node publishes come from the bag layer's one
+topic table (:func:`artveh_sim.bag.topics.published_by`).
+"""
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from artveh_sim.bag.topics import published_by
+
+__all__ = ["NodeSpec", "graph_for", "readiness", "recorded_outputs", "required_publishers", "ros_args", "ros_value"]
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One process of the graph: ``ros2 run PACKAGE EXECUTABLE`` with parameters."""
+
+    name: str
+    package: str
+    executable: str
+    params: dict[str, object] = field(default_factory=dict)
+
+
+def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool) -> list[NodeSpec]:
+    """The nodes a scenario needs, recorder first (the order they are started in).
+
+    Every run has plant, range sensor, command source (the mpc node, also in open loop) and
+    recorder; planner and converter join when there is a reference or a goal.
+
+    Args:
+        scenario: The loaded :class:`artveh_model.scenario.Scenario` (``reference``, ``goal``).
+        scenario_file: The effective scenario file every node reads.
+        out_dir: The bag directory the recorder creates.
+        realtime: The plant advances on the wall clock instead of lockstep.
+    """
+    common = {"scenario_file": str(scenario_file), "use_sim_time": True}
+    nodes = [NodeSpec("recorder", "artveh_sim", "recorder",
+                      {**common, "output_dir": str(out_dir)}),
+             NodeSpec("range_sensor", "artveh_sim", "range_sensor", dict(common))]
+    follows = scenario.reference is not None or scenario.goal is not None
+    if follows:
+        nodes.append(NodeSpec("planner", "artveh_planner", "planner", dict(common)))
+        nodes.append(NodeSpec("converter", "artveh_planner", "converter",
+                              {**common, "path_per_tick": scenario.goal is not None}))
+    nodes.append(NodeSpec("mpc", "artveh_mpc", "mpc", dict(common)))
+    odom_consumers = len(nodes)  # recorder, range_sensor, planner, converter, mpc all read odom
+    # Lockstep waits for the per-tick outputs the command does not depend on (in open loop and
+    # path following, the scan; the planner's status), so that a lagging node loses no tick.
+    gates = ["/scan"] + (["/planner/status"] if follows else [])
+    nodes.append(NodeSpec("plant", "artveh_sim", "plant",
+                          {"scenario_file": str(scenario_file), "realtime": realtime,
+                           "autostart": False, "min_subscribers": odom_consumers, "lockstep_topics": gates}))
+    return nodes
+
+
+def ros_value(v: object) -> str:
+    """A parameter value as ``-p name:=VALUE`` takes it (YAML: ``true``, ``[a,b]``)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ",".join(ros_value(x) for x in v) + "]"
+    return str(v)
+
+
+def ros_args(spec: NodeSpec) -> list[str]:
+    """The node's ``--ros-args``: its name (``__node``) and every parameter."""
+    args = ["--ros-args", "-r", f"__node:={spec.name}"]
+    for k, v in spec.params.items():
+        args += ["-p", f"{k}:={ros_value(v)}"]
+    return args
+
+
+def required_publishers(nodes: Sequence[NodeSpec]) -> dict[str, list[str]]:
+    """Input topics of the command path that must have their publishers before a run starts.
+
+    Returns:
+        Topic -> the nodes that must publish it (the plant's odometry and the command always;
+        the converter's error state and the planner's path when the graph follows a path).
+    """
+    names = {n.name for n in nodes}
+    needs = {"/vehicle/odom": ["plant"], "/vehicle/cmd_articulation": ["mpc"]}
+    if "converter" in names:
+        needs["/converter/error_state"] = ["converter"]
+        needs["/planner/path"] = ["planner"]
+    return needs
+
+
+def recorded_outputs(nodes: Sequence[NodeSpec]) -> list[str]:
+    """Every recorded topic the graph's nodes publish, in node order (what the recorder must match)."""
+    return [t for n in nodes for t in published_by(n.name, recorded=True)]
+
+
+def readiness(nodes: Sequence[NodeSpec], present: Collection[str], publishers: Mapping[str, Collection[str]],
+              recorder_matched: Mapping[str, int]) -> tuple[bool, str]:
+    """Whether the graph is connected, from what the monitor sees, and what it waits for.
+
+    Connected: every node is in the graph; every topic of :func:`required_publishers` has its
+    publishers; the recorder has matched a publisher of every topic the nodes publish (so no
+    early message is lost).
+
+    Args:
+        nodes: The graph.
+        present: Names of the nodes in the ROS graph.
+        publishers: Topic -> names of the nodes publishing it (for the required topics).
+        recorder_matched: The recorder's status: topic -> publishers matched.
+
+    Returns:
+        (connected, what it waits for, or ``"connected"``).
+    """
+    missing = [n.name for n in nodes if n.name not in present]
+    if missing:
+        return False, f"waiting for nodes: {', '.join(missing)}"
+    for topic, pubs in required_publishers(nodes).items():
+        if not set(pubs) <= set(publishers.get(topic, ())):
+            return False, f"waiting for a publisher of {topic}"
+    unmatched = [t for t in recorded_outputs(nodes) if recorder_matched.get(t, 0) < 1]
+    if unmatched:
+        return False, f"waiting for the recorder to match {', '.join(unmatched)}"
+    return True, "connected"

@@ -1,0 +1,103 @@
+"""``summary.json`` of a run: its content as a pure function of what the run observed.
+
+Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, sim_time,
+wall_time, real_time_factor, collision, first_collision_time, min_clearance_front,
+min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks, messages,
+node_exit_codes, node_cpu_seconds, domain_id.
+"""
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .monitor import Progress
+from .outcome import Outcome
+from .processes import clean_exit
+
+__all__ = ["bag_message_counts", "build_summary", "shutdown_failure", "write_summary"]
+
+
+def shutdown_failure(exit_codes: Mapping[str, int]) -> str | None:
+    """The failure text for nodes that exited with an error when stopped, or None."""
+    bad = {n: c for n, c in exit_codes.items() if not clean_exit(c)}
+    return f"nodes exited with errors at shutdown: {bad}" if bad else None
+
+
+def _finite_or_none(x: float) -> float | None:
+    return None if math.isinf(x) else x
+
+
+def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bool, outcome: Outcome,
+                  progress: Progress, wall_time: float, messages: Mapping[str, int],
+                  exit_codes: Mapping[str, int], cpu_seconds: Mapping[str, float], domain_id: int) -> dict[str, Any]:
+    """The content of ``summary.json``.
+
+    Args:
+        scenario: Scenario name.
+        scenario_file: The scenario file as given (resolved).
+        seed: The effective seed.
+        realtime: Realtime (else lockstep) mode.
+        outcome: How the run ended (:func:`.outcome.conclude`).
+        progress: What the monitor saw.
+        wall_time: Wall time of the run from the plant's start (from the first node's start
+            when it never got that far) [s].
+        messages: Messages per topic in the bag.
+        exit_codes: Exit code of every node.
+        cpu_seconds: CPU seconds of every node [s].
+        domain_id: The run's ROS_DOMAIN_ID.
+
+    Returns:
+        The summary; ``failure`` names nodes that exited with an error at shutdown when
+        nothing else failed.
+    """
+    p = progress
+    summary: dict[str, Any] = {
+        "scenario": scenario,
+        "scenario_file": str(scenario_file),
+        "seed": seed,
+        "mode": "realtime" if realtime else "lockstep",
+        "outcome": outcome.outcome,
+        "failure": outcome.failure,
+        "sim_time": round(p.sim_time, 6),
+        "wall_time": round(wall_time, 3),
+        "real_time_factor": round(p.sim_time / wall_time, 2) if wall_time > 0 else None,
+        "collision": p.collision,
+        "first_collision_time": p.first_collision_time,
+        "min_clearance_front": _finite_or_none(p.min_clearance_front),
+        "min_clearance_rear": _finite_or_none(p.min_clearance_rear),
+        "distance_to_goal": p.distance_to_goal,
+        "planner_mode": p.planner_mode,
+        "mpc_fallback_ticks": p.mpc_fallbacks,
+        "messages": dict(messages),
+        "node_exit_codes": dict(exit_codes),
+        "node_cpu_seconds": dict(cpu_seconds),
+        "domain_id": domain_id,
+    }
+    late = shutdown_failure(exit_codes)
+    if late is not None and outcome.failure is None:
+        summary["failure"] = late
+    return summary
+
+
+def write_summary(out_dir: Path, summary: Mapping[str, Any]) -> Path:
+    """Write ``out_dir/summary.json`` (indented, one trailing newline)."""
+    path = out_dir / "summary.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    return path
+
+
+def bag_message_counts(out_dir: Path) -> dict[str, int]:
+    """Messages per topic from the bag's ``metadata.yaml`` ({} when there is none or it is unreadable)."""
+    meta = out_dir / "metadata.yaml"
+    if not meta.is_file():
+        return {}
+    try:
+        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+        return {t["topic_metadata"]["name"]: int(t["message_count"]) for t in info["topics_with_message_count"]}
+    except (KeyError, TypeError, yaml.YAMLError):
+        return {}

@@ -1,0 +1,87 @@
+"""Process supervision with stand-in nodes (plain Python processes): start, logs, death, CPU
+seconds, and the SIGINT -> SIGTERM -> SIGKILL stop."""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from collections.abc import Sequence
+
+import pytest
+from artveh_bringup.graph import NodeSpec
+from artveh_bringup.processes import NodeProcesses, clean_exit
+
+# What each stand-in "executable" does (its --ros-args are printed first).
+PROGRAMS = {
+    "talker": "import sys, time; print(' '.join(sys.argv[1:]), flush=True); print('ready', flush=True); "
+              "time.sleep(60)",
+    "quitter": "import sys; print('bad scenario', flush=True); sys.exit(2)",
+    "stubborn": "import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); print('up', flush=True); "
+                "time.sleep(60)",
+    "deaf": "import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+            "signal.signal(signal.SIGTERM, signal.SIG_IGN); print('up', flush=True); time.sleep(60)",
+    "spinner": "import time\nend = time.process_time() + 0.3\nwhile time.process_time() < end: pass\n"
+               "print('spun', flush=True); time.sleep(60)",
+}
+
+
+def _command(package: str, executable: str, args: Sequence[str]) -> list[str]:
+    return [sys.executable, "-c", PROGRAMS[executable], *args]
+
+
+def _wait_for(cond, timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.fixture
+def procs(tmp_path):
+    p = NodeProcesses(tmp_path, {"PATH": "/usr/bin:/bin"}, command_for=_command)
+    yield p
+    p.stop(list(p.procs), grace=0.2)
+    p.close_logs()
+
+
+def test_start_logs_args_and_sigint_stops(procs, tmp_path):
+    procs.start(NodeSpec("a", "pkg", "talker", {"x": True}))
+    assert _wait_for(lambda: "ready" in procs.tail("a"))
+    assert procs.tail("a") == "--ros-args -r __node:=a -p x:=true | ready"
+    assert procs.dead() == []
+    t0 = time.monotonic()
+    codes = procs.stop(["a", "not_started"], grace=5.0)
+    assert codes == {"a": -signal.SIGINT} and clean_exit(codes["a"])  # KeyboardInterrupt: ends by the signal
+    assert time.monotonic() - t0 < 2.0
+
+
+def test_a_dead_node_is_seen_with_its_code(procs):
+    procs.start(NodeSpec("q", "pkg", "quitter"))
+    assert _wait_for(lambda: procs.dead() != [])
+    assert procs.dead() == [("q", 2)] and procs.tail("q") == "bad scenario"
+    assert procs.tail("never") == ""
+
+
+def test_stop_escalates_to_sigterm_then_sigkill(procs):
+    procs.start(NodeSpec("s", "pkg", "stubborn"))
+    procs.start(NodeSpec("d", "pkg", "deaf"))
+    assert _wait_for(lambda: procs.tail("s") == "up" and procs.tail("d") == "up")
+    t0 = time.monotonic()
+    codes = procs.stop(["s", "d"], grace=0.5)
+    took = time.monotonic() - t0
+    assert codes == {"s": -signal.SIGTERM, "d": -signal.SIGKILL}
+    assert not clean_exit(codes["s"]) and not clean_exit(codes["d"])
+    assert 1.0 <= took < 4.0  # two grace periods, together for both nodes
+
+
+def test_cpu_seconds_of_live_nodes(procs):
+    procs.start(NodeSpec("c", "pkg", "spinner"))
+    assert _wait_for(lambda: procs.tail("c") == "spun")
+    cpu = procs.cpu_seconds()
+    assert set(cpu) == {"c"} and 0.25 <= cpu["c"] < 5.0
+
+
+def test_clean_exit_codes():
+    assert [clean_exit(c) for c in (0, -2, 130, 1, -15, -9, 2)] == [True, True, True, False, False, False, False]
