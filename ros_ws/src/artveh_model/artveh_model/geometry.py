@@ -9,7 +9,8 @@ vehicle parameters and the run analysis all need:
   :func:`arc_step` advances one scalar pose, :func:`arc_poses` integrates sequences of
   arcs (vectorised over leading dimensions).
 * **Steady turns.** The front body's steady-turn curvature at articulation gamma with front
-  and rear slip (thesis eq 2.18 at gamma_dot = 0), :func:`steady_curvature`, and the
+  and rear slip (thesis eq 2.18 at gamma_dot = 0), :func:`steady_curvature` (and its
+  reciprocal :func:`steady_turn_radius`), and the
   no-slip articulation of a given curvature, :func:`steady_articulation`.
 * **Nearest point on a polyline**: :func:`project_to_segments` projects a point on many
   segments at once (foot parameter and squared distance).
@@ -29,10 +30,13 @@ from numpy.typing import ArrayLike, NDArray
 if TYPE_CHECKING:  # params imports this module (max_curvature); only the type is needed here
     from .params import VehicleParams
 
-__all__ = ["arc_step", "arc_poses", "steady_curvature", "steady_articulation", "project_to_segments"]
+__all__ = ["arc_step", "arc_poses", "steady_curvature", "steady_turn_radius", "steady_articulation",
+           "project_to_segments"]
 
 # Below this |half turn| [rad] the chord of an arc is its length (sin(h)/h = 1 to double precision).
 _STRAIGHT_HALF_TURN = 1e-9
+# Below this |sin(gamma + beta - alpha)| a steady turn is a straight line.
+_STRAIGHT_SIN = 1e-12
 
 
 def arc_step(x: float, y: float, theta: float, kappa: float, ds: float) -> tuple[float, float, float]:
@@ -115,10 +119,39 @@ def steady_curvature(gamma: float | NDArray[np.float64], p: VehicleParams, beta:
         b = np.asarray(beta, dtype=np.float64)
         a = np.asarray(alpha, dtype=np.float64)
         return np.sin(g + b - a) / (p.l1 * np.cos(g - a) + p.l2 * np.cos(a))
-    b_s, a_s = float(beta), float(alpha)  # type: ignore[arg-type]
-    if b_s == 0.0 and a_s == 0.0:
-        return math.sin(gamma) / (p.l1 * math.cos(gamma) + p.l2)
-    return math.sin(gamma + b_s - a_s) / (p.l1 * math.cos(gamma - a_s) + p.l2 * math.cos(a_s))
+    num, den = _steady_terms(float(gamma), p, float(beta), float(alpha))  # type: ignore[arg-type]
+    return num / den
+
+
+def _steady_terms(gamma: float, p: VehicleParams, beta: float, alpha: float) -> tuple[float, float]:
+    """(sin(gamma + beta - alpha), l1 cos(gamma - alpha) + l2 cos(alpha)) of eq 2.18 at
+    gamma_dot = 0: theta1' = v num / den; the no-slip form when beta = alpha = 0."""
+    if beta == 0.0 and alpha == 0.0:
+        return math.sin(gamma), p.l1 * math.cos(gamma) + p.l2
+    return math.sin(gamma + beta - alpha), p.l1 * math.cos(gamma - alpha) + p.l2 * math.cos(alpha)
+
+
+def steady_turn_radius(gamma: float, p: VehicleParams, beta: float = 0.0, alpha: float = 0.0) -> float:
+    """Steady-turn radius of the front body centre P1 at gamma_dot = 0 (``1 / steady_curvature``).
+
+    r = (l1 cos(gamma - alpha) + l2 cos(alpha)) / sin(gamma + beta - alpha); without slip
+    r1 = (l1 cos(gamma) + l2) / sin(gamma).
+
+    Args:
+        gamma: Articulation angle [rad].
+        p: Vehicle parameters.
+        beta: Front slip angle [rad].
+        alpha: Rear slip angle [rad].
+
+    Returns:
+        Signed radius [m]: positive for a left (counter-clockwise) turn, negative for a right
+        turn, ``math.inf`` when |sin(gamma + beta - alpha)| < 1e-12 (straight line; the
+        tolerance absorbs rounding of gamma + beta - alpha).
+    """
+    num, den = _steady_terms(float(gamma), p, float(beta), float(alpha))
+    if abs(num) < _STRAIGHT_SIN:
+        return math.inf
+    return den / num
 
 
 @overload

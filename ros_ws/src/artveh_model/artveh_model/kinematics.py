@@ -31,7 +31,6 @@ __all__ = [
     "rear_pose",
     "rear_poses",
     "joint_position",
-    "steady_turn_radius",
     "rk4_step",
     "integrate_held_rate",
 ]
@@ -199,32 +198,6 @@ def joint_position(x: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
         [float(xs[0]) - p.l1 * math.cos(th1), float(xs[1]) - p.l1 * math.sin(th1)],
         dtype=np.float64,
     )
-
-
-def steady_turn_radius(
-    gamma: float, p: VehicleParams, beta: float = 0.0, alpha: float = 0.0
-) -> float:
-    """Steady-turn radius of the front body centre P1 at gamma_dot = 0.
-
-    r = v / theta1' = (l1 cos(gamma - alpha) + l2 cos(alpha)) / sin(gamma + beta - alpha);
-    without slip r1 = (l1 cos(gamma) + l2) / sin(gamma).
-
-    Args:
-        gamma: Articulation angle [rad].
-        p: Vehicle parameters.
-        beta: Front slip angle [rad].
-        alpha: Rear slip angle [rad].
-
-    Returns:
-        Signed radius [m]: positive for a left (counter-clockwise, theta1' > 0 at v > 0) turn,
-        negative for a right turn, ``math.inf`` (positive) when |sin(gamma + beta - alpha)|
-        < 1e-12 (straight line; the tolerance absorbs rounding of gamma + beta - alpha).
-    """
-    g, b, a = float(gamma), float(beta), float(alpha)
-    s = math.sin(g + b - a)
-    if abs(s) < _SINGULAR:
-        return math.inf
-    return (p.l1 * math.cos(g - a) + p.l2 * math.cos(a)) / s
 
 
 def rk4_step(

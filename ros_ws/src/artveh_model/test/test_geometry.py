@@ -8,7 +8,8 @@ import pytest
 from shapely.geometry import LineString, Point
 
 from artveh_model.geometry import arc_poses, arc_step, project_to_segments, steady_articulation, steady_curvature
-from artveh_model.kinematics import rk4_step, steady_turn_radius
+from artveh_model.geometry import steady_turn_radius
+from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 
 P = VehicleParams(front_length=0.6, rear_length=0.8, width=0.58, max_articulation=0.785)

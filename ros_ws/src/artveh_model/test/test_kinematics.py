@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from artveh_model.errors import ModelError
+from artveh_model.geometry import steady_turn_radius
 from artveh_model.kinematics import (
     derivative_no_slip,
     derivative_slip,
@@ -14,7 +15,6 @@ from artveh_model.kinematics import (
     rear_heading_rate,
     rear_pose,
     rk4_step,
-    steady_turn_radius,
 )
 from artveh_model.params import VehicleParams
 
@@ -211,7 +211,7 @@ def test_rear_pose_of_many_states_equals_each_row():
 
 
 def test_integrate_held_rate_matches_the_no_slip_steady_turn_and_holds_the_limit():
-    from artveh_model.kinematics import integrate_held_rate, steady_turn_radius
+    from artveh_model.kinematics import integrate_held_rate
 
     # gamma held (rate 0): P1 stays on the steady-turn circle of radius r1(gamma).
     g = 0.3

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from artveh_model.errors import ModelError
-from artveh_model.kinematics import steady_turn_radius
+from artveh_model.geometry import steady_turn_radius
 from artveh_model.metrics import positioning_error_ratio, trajectory_rmse
 from artveh_model.params import VehicleParams
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from artveh_model.kinematics import steady_turn_radius
+from artveh_model.geometry import steady_turn_radius
 from artveh_model.scenario import parse_scenario
 from artveh_sim.plant_core import PlantSimulator
 
