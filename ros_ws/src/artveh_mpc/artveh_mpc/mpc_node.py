@@ -43,12 +43,12 @@ from std_msgs.msg import Int32
 
 from artveh_model.diagnostics import MPC
 from artveh_model.errors import ArtvehError
-from artveh_model.scenario import load_scenario
 from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, vector3
+from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
 from artveh_ros.conversions import diagnostic_array, path_msg
-from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import STATE_QOS, LockstepNode, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
 from .fallback import FallbackLevel
@@ -58,7 +58,7 @@ _REJECTED = None  # sync placeholder: the message of that stamp was rejected
 _NAN3 = (math.nan, math.nan, math.nan)
 
 
-class MpcNode(ArtvehNode):
+class MpcNode(LockstepNode):
     """Publishes the articulation-rate command for each tick."""
 
     def __init__(self, **kwargs) -> None:
@@ -118,29 +118,26 @@ class MpcNode(ArtvehNode):
         if ns == self.answered_ns and self.cached_cmd is not None:
             self.pub_cmd.publish(self.cached_cmd)  # a re-sent tick: answer again
             return
-        self._add("odom", ns, self.checked(odom_state(msg), "odometry with NaN/inf"))
+        self.add_input("odom", ns, self.checked(odom_state(msg), "odometry with NaN/inf"))
 
     def _on_joint(self, msg: JointState) -> None:
         ns = stamp_to_ns(msg.header.stamp)
-        self._add("joint", ns, self.checked(joint_articulation(msg),
+        self.add_input("joint", ns, self.checked(joint_articulation(msg),
                                             "joint state without a finite 'articulation' position"))
 
     def _on_error(self, msg: Vector3Stamped) -> None:
-        self._add("error", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "error state with NaN/inf"))
+        self.add_input("error", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "error state with NaN/inf"))
 
     def _on_slip(self, msg: Vector3Stamped) -> None:
-        self._add("slip", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "slip with NaN/inf"))
+        self.add_input("slip", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "slip with NaN/inf"))
 
-    def _add(self, name: str, ns: int, value) -> None:
-        done = self.sync.add(name, ns, value)
-        if done is None:
-            return
+    # ------------------------------------------------------------------ answers
+    def answer(self, ns: int, done: dict) -> None:
         if self.ctrl is not None:
             self._answer_mpc(ns, done)
         else:
             self._answer_open_loop(ns, done)
 
-    # ------------------------------------------------------------------ answers
     def _answer_mpc(self, ns: int, done: dict) -> None:
         assert self.ctrl is not None
         t = ns * 1e-9

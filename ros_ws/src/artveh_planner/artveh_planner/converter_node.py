@@ -27,18 +27,18 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 
 from artveh_model.errors import ArtvehError
-from artveh_model.messages import joint_articulation, odom_state, path_points
+from artveh_model.messages import odom_state, path_points
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .converter_core import PathErrorTracker, TrackerConfig
 
 _KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 
 
-class ConverterNode(ArtvehNode):
+class ConverterNode(LockstepNode):
     """Publishes [e_d, e_h, e_c] of the front body against the planner's path."""
 
     def __init__(self, **kwargs) -> None:
@@ -62,12 +62,12 @@ class ConverterNode(ArtvehNode):
         self.sync = StampSync(required)
         self.pub = self.create_publisher(Vector3Stamped, "converter/error_state", STATE_QOS)
         self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
+        self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS)
         self.create_subscription(Path, "planner/path", self._on_path,
                                  STATE_QOS if self.path_per_tick else LATCHED_QOS)
         self.answered_ns: int | None = None
         self.cached: Vector3Stamped | None = None
-        self.waiting: dict | None = None  # reference mode: a complete tick waiting for the path
+        self.waiting: tuple[int, dict] | None = None  # reference mode: a complete tick waiting for the path
         self.get_logger().info(
             f"converter ready: {'navigation (path per tick)' if self.path_per_tick else 'reference (latched path)'}")
 
@@ -80,7 +80,7 @@ class ConverterNode(ArtvehNode):
         if ns == self.answered_ns and self.cached is not None:
             self.pub.publish(self.cached)  # a re-sent tick: answer again
             return
-        self._add("odom", ns, (state, msg.header.stamp))
+        self.add_input("odom", ns, (state, msg.header.stamp))
 
     def _on_path(self, msg: Path) -> None:
         pts = path_points(msg)
@@ -90,33 +90,23 @@ class ConverterNode(ArtvehNode):
                 return
             self.tracker.set_path(pts)
             if self.waiting is not None:
-                done, self.waiting = self.waiting, None
-                self._answer(done)
+                (ns, done), self.waiting = self.waiting, None
+                self.answer(ns, done)
             return
         if pts is None:
             self.reject("path with NaN/inf or fewer than two distinct points (keeping the previous path)")
             if not self.tracker.has_path:
                 return
             pts = _KEEP_PREVIOUS
-        self._add("path", stamp_to_ns(msg.header.stamp), pts)
+        self.add_input("path", stamp_to_ns(msg.header.stamp), pts)
 
-    def _on_joint(self, msg: JointState) -> None:
-        gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
-        if gamma is not None:
-            self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
-
-    def _add(self, name: str, ns: int, value) -> None:
-        done = self.sync.add(name, ns, value)
-        if done is not None:
-            self._answer(done)
-
-    def _answer(self, done: dict) -> None:
+    def answer(self, ns: int, done: dict) -> None:
         if self.path_per_tick:
             pts = done["path"]
             if pts is not _KEEP_PREVIOUS:
                 self.tracker.set_path(pts)
         elif not self.tracker.has_path:
-            self.waiting = done
+            self.waiting = (ns, done)
             return
         (x, y, theta, _v), stamp = done["odom"]
         err = self.tracker.update(x, y, theta, done["joint"])

@@ -33,18 +33,18 @@ from sensor_msgs.msg import JointState, LaserScan
 
 from artveh_model.diagnostics import PLANNER
 from artveh_model.errors import ArtvehError
-from artveh_model.messages import joint_articulation, odom_state, scan_points_map
+from artveh_model.messages import odom_state, scan_points_map
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
 from artveh_ros.conversions import diagnostic_array, path_msg
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .bug import BugPlanner, config_from_scenario
 from .converter_core import PathErrorTracker
 
 
-class PlannerNode(ArtvehNode):
+class PlannerNode(LockstepNode):
     """Publishes the path to follow and the planner's status."""
 
     def __init__(self, **kwargs) -> None:
@@ -63,7 +63,7 @@ class PlannerNode(ArtvehNode):
             self.core = BugPlanner(*config_from_scenario(self.scenario))
             self.pub_path = self.create_publisher(Path, "planner/path", STATE_QOS)
             self.sync = StampSync({"odom", "joint", "scan"})
-            self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
+            self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS)
             self.create_subscription(LaserScan, "scan", self._on_scan, STATE_QOS)
         else:
             if self.scenario.reference is None:
@@ -100,23 +100,13 @@ class PlannerNode(ArtvehNode):
         if not self.navigation:
             self._reference_status(msg.header.stamp, ns, state)
             return
-        self._add("odom", ns, (state, msg.header.stamp))
+        self.add_input("odom", ns, (state, msg.header.stamp))
 
     def _on_scan(self, msg: LaserScan) -> None:
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns:
             return
-        self._add("scan", ns, msg)
-
-    def _on_joint(self, msg: JointState) -> None:
-        gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
-        if gamma is not None:
-            self._add("joint", stamp_to_ns(msg.header.stamp), gamma)
-
-    def _add(self, name: str, ns: int, value) -> None:
-        done = self.sync.add(name, ns, value)
-        if done is not None:
-            self._navigate(ns, done)
+        self.add_input("scan", ns, msg)
 
     def _reference_status(self, stamp, ns: int, state) -> None:
         x, y, theta, _v = state
@@ -126,7 +116,7 @@ class PlannerNode(ArtvehNode):
         self.cached = (None, status)
         self.pub_status.publish(status)
 
-    def _navigate(self, ns: int, done: dict) -> None:
+    def answer(self, ns: int, done: dict) -> None:
         (x, y, theta, v), stamp = done["odom"]
         gamma = done["joint"]
         pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)

@@ -20,10 +20,14 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
 
 from artveh_model.errors import ArtvehError
+from artveh_model.messages import joint_articulation
+from artveh_model.stamps import stamp_to_ns
+from artveh_model.sync import StampSync
 
 # QoS of the lockstep protocol (docs/architecture.md).
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE,
@@ -82,6 +86,34 @@ def declare(node: Node, name: str, default: Any, description: str, read_only: bo
     """Declare a parameter with its description and return its value (read once, at start)."""
     return node.declare_parameter(
         name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+
+
+class LockstepNode(ArtvehNode):
+    """A node that answers tick k once each of its inputs stamped t_k has arrived.
+
+    Subclasses set ``self.sync`` (an :class:`~artveh_model.sync.StampSync` of their input
+    names), feed it with :meth:`add_input` and implement :meth:`answer`;
+    :meth:`on_joint_states` is the ``vehicle/joint_states`` callback most of them share
+    (input ``joint``: the articulation gamma [rad]).
+    """
+
+    sync: StampSync
+
+    def add_input(self, name: str, ns: int, value: Any) -> None:
+        """One input (``name``, stamp ``ns`` [ns]); answers the tick it completes."""
+        done = self.sync.add(name, ns, value)
+        if done is not None:
+            self.answer(ns, done)
+
+    def answer(self, ns: int, inputs: dict[str, Any]) -> None:
+        """Answer tick ``ns`` [ns] from its complete ``inputs`` (by name)."""
+        raise NotImplementedError
+
+    def on_joint_states(self, msg: JointState) -> None:
+        """Add the articulation of a joint state to its tick, or reject the message."""
+        gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
+        if gamma is not None:
+            self.add_input("joint", stamp_to_ns(msg.header.stamp), gamma)
 
 
 class _StopSignals:
