@@ -14,7 +14,8 @@ setup(
     zip_safe=True,
     maintainer='artveh developers',
     maintainer_email='dev@artveh.invalid',
-    description='Bug-like online planner with Bezier smoothing and the coordinate converter (path to displacement, heading and curvature errors).',
+    description='Bug-like online planner with Bezier smoothing and the coordinate converter '
+                '(path to displacement, heading and curvature errors).',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
