@@ -62,9 +62,7 @@ def _walk(obj: Any, nums: list[float], texts: list[str], keys: set[str] | None,
     """Numbers and strings of a decoded rosbags message, depth first in field order.
 
     Diagnostic keys go into ``keys``; with ``allowed``, only those keys are read."""
-    if isinstance(obj, bool):
-        nums.append(float(obj))
-    elif isinstance(obj, (int, float, np.integer, np.floating)):
+    if isinstance(obj, (bool, int, float, np.integer, np.floating)):
         nums.append(float(obj))
     elif isinstance(obj, str):
         texts.append(obj)

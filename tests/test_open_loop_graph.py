@@ -9,8 +9,15 @@ import pytest
 
 from artveh_model.geometry import steady_turn_radius
 from artveh_model.params import VehicleParams
-from graph_runs import (SCENARIOS, canonical_messages, decode_all, read_messages, run_scenario, topic_types,
-                        write_scenario)
+
+from graph_runs import (
+    canonical_messages,
+    decode_all,
+    read_messages,
+    run_scenario,
+    topic_types,
+    write_scenario,
+)
 
 pytestmark = pytest.mark.graph
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from graph_runs import SCENARIOS, run_cli, write_scenario
 
 pytestmark = pytest.mark.graph

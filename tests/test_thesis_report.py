@@ -19,6 +19,7 @@ sys.path.insert(0, str(ROOT / "ros_ws" / "src" / "artveh_sim" / "test"))
 
 import artveh_bringup.report as tr  # noqa: E402
 from artveh_model.metrics import positioning_error_ratio  # noqa: E402
+
 from conftest_bag import circle_trajectory, write_run_bag  # noqa: E402
 
 SCENARIOS = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios"

@@ -14,7 +14,9 @@ setup(
     zip_safe=True,
     maintainer='artveh developers',
     maintainer_email='dev@artveh.invalid',
-    description='ROS-free library for the articulated vehicle: parameters, kinematics with and without slip, slip profiles, error dynamics, PER/RMSE, Bezier curves, footprints and the scenario schema.',
+    description='ROS-free library for the articulated vehicle: parameters, kinematics, shared geometry, '
+                'slip profiles, error dynamics, PER/RMSE, Bezier curves, footprints, the scenario schema '
+                'and the diagnostics codec.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,4 +1,5 @@
 import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'artveh_sim'
@@ -16,7 +17,8 @@ setup(
     zip_safe=True,
     maintainer='artveh developers',
     maintainer_email='dev@artveh.invalid',
-    description='Plant simulator, range-sensor emulator and MCAP recorder nodes for the articulated vehicle, with the shipped scenarios.',
+    description='Plant simulator, range-sensor emulator and MCAP recorder nodes for the articulated vehicle, '
+                'the bag layer and the run analysis, with the shipped scenarios.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -98,10 +98,11 @@ class GraphMonitor:
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         import rclpy
-        from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
         from rosgraph_msgs.msg import Clock
+
+        from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode
 
         self.rclpy = rclpy
         self.context = rclpy.Context()
@@ -172,8 +173,9 @@ class GraphMonitor:
     def start_plant(self, timeout: float) -> bool:
         """Send the (latched) start message; True once the plant has subscribed to it within
         ``timeout`` wall seconds."""
-        from artveh_ros.node_runtime import LATCHED_QOS
         from std_msgs.msg import Empty
+
+        from artveh_ros.node_runtime import LATCHED_QOS
 
         pub = self.node.create_publisher(Empty, "/plant/start", LATCHED_QOS)
         end = time.monotonic() + timeout

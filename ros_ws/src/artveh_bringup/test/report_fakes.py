@@ -6,6 +6,7 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
+
 from artveh_bringup.report import RunRecord
 from artveh_model.scenario import parse_scenario
 from artveh_model.stamps import NS_PER_S

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import pytest
+
 from artveh_bringup import domains
 from artveh_bringup.errors import RunError
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from artveh_bringup.graph import NodeSpec, graph_for, readiness, recorded_outputs, required_publishers, ros_args
 from artveh_model.scenario import load_scenario
 from artveh_sim.bag.topics import published_by

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import pytest
+
 from artveh_bringup.outcome import Ending, NodeDeath, Observation, Outcome, check, conclude, ending_of_plant
 
 

@@ -8,6 +8,7 @@ import time
 from collections.abc import Sequence
 
 import pytest
+
 from artveh_bringup.graph import NodeSpec
 from artveh_bringup.processes import NodeProcesses, clean_exit
 

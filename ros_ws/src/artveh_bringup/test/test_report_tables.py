@@ -9,6 +9,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from report_fakes import record
+
 from artveh_bringup.report.build import metrics_document, runs_rows, summary_rows
 from artveh_bringup.report.criteria import REPORT_SCHEMA, THESIS_PER_RANGE, criteria_dict
 from artveh_bringup.report.document import Doc, render_html, render_markdown
@@ -25,7 +27,6 @@ from artveh_bringup.report.per import (
 )
 from artveh_bringup.report.tables import COMMON_ROWS, metric, metrics_table, slip_rows
 from artveh_bringup.report.verdicts import Verdict
-from report_fakes import record
 
 
 def test_cells_and_numbers():

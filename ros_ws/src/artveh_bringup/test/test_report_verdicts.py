@@ -7,6 +7,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from report_fakes import NAV_DEFAULTS, TRACK_DEFAULTS, controller, nav_scenario, odom_run, record
+
 from artveh_bringup.report.criteria import SIGNIFICANT_WIDTHS, TRACK_ED_RMS_M, UNSTABLE_ED_M
 from artveh_bringup.report.navigation import (
     arenas_of,
@@ -19,7 +21,6 @@ from artveh_bringup.report.navigation import (
 from artveh_bringup.report.paper_a import compare_with_twin, slip_groups, verdict_slip_paths
 from artveh_bringup.report.tracking import ended_early, split_by_controller, verdict_switching
 from artveh_bringup.report.verdicts import Verdict, strictly_increasing, tally
-from report_fakes import NAV_DEFAULTS, TRACK_DEFAULTS, controller, nav_scenario, odom_run, record
 
 
 def _track(name, kind, index=None, summary=None, **m):

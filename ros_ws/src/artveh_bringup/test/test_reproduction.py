@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+
 from artveh_bringup.reproduction import (
     SelectionError,
     fmt_minutes,

@@ -7,8 +7,14 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Point
 
-from artveh_model.geometry import arc_poses, arc_step, project_to_segments, steady_articulation, steady_curvature
-from artveh_model.geometry import steady_turn_radius
+from artveh_model.geometry import (
+    arc_poses,
+    arc_step,
+    project_to_segments,
+    steady_articulation,
+    steady_curvature,
+    steady_turn_radius,
+)
 from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 

@@ -1,6 +1,7 @@
 """VehicleParams and wrap_angle."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -17,7 +18,7 @@ def test_params_properties():
     k = math.sin(0.785) / (0.6 * math.cos(0.785) + 0.8)
     assert p.max_curvature == pytest.approx(k)
     assert p.min_turn_radius == pytest.approx(1 / k)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         p.width = 1.0  # frozen
 
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pytest
 import yaml
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 from shapely.geometry import LineString, Polygon
 
 from artveh_model import scenario as sc
@@ -72,7 +73,7 @@ def test_full_scenario_loads_and_round_trips(tmp_path):
     again = sc.load_scenario(write(tmp_path, s.model_dump(mode="json"), "again.yaml"))
     assert again == s
     assert sc.parse_scenario(s.model_dump(), "dict") == s
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         s.seed = 4  # frozen
 
 
@@ -154,7 +155,8 @@ def test_waypoint_reference_polyline():
     pts = s.reference_polyline(0.5)
     for v in ([0, 0], [1, 0], [1, 2.05]):
         assert np.min(np.linalg.norm(pts - v, axis=1)) < 1e-12  # every waypoint kept
-    np.testing.assert_allclose(pts[0], [0, 0]); np.testing.assert_allclose(pts[-1], [1, 2.05])
+    np.testing.assert_allclose(pts[0], [0, 0])
+    np.testing.assert_allclose(pts[-1], [1, 2.05])
     assert np.linalg.norm(np.diff(pts, axis=0), axis=1).max() <= 0.5 + 1e-12
     assert len(pts) == 1 + 2 + 5
     d["reference"]["closed"] = True

@@ -12,8 +12,9 @@ from __future__ import annotations
 import gc
 import signal
 import sys
+from collections.abc import Callable
 from types import FrameType
-from typing import Any, Callable, TypeVar
+from typing import Any, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
@@ -73,11 +74,11 @@ class ArtvehNode(Node):
             self.reject(what)
         return value
 
-    def create_publisher(self, *args: Any, **kwargs: Any):  # type: ignore[override]
+    def create_publisher(self, *args: Any, **kwargs: Any):
         kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))
         return super().create_publisher(*args, **kwargs)
 
-    def create_subscription(self, *args: Any, **kwargs: Any):  # type: ignore[override]
+    def create_subscription(self, *args: Any, **kwargs: Any):
         kwargs.setdefault("event_callbacks", SubscriptionEventCallbacks(use_default_callbacks=False))
         return super().create_subscription(*args, **kwargs)
 

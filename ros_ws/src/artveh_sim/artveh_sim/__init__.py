@@ -1,1 +1,2 @@
-"""Plant simulator, range-sensor emulator and MCAP recorder nodes for the articulated vehicle, with the shipped scenarios."""
+"""Plant simulator, range-sensor emulator and MCAP recorder nodes for the articulated vehicle;
+the bag layer and the run analysis; the shipped scenarios."""

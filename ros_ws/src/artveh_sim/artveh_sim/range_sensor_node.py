@@ -13,8 +13,8 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 from artveh_model.errors import ArtvehError
-from artveh_model.scenario import load_scenario
 from artveh_model.messages import odom_state
+from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
 from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.ray_cast import RangeSensor

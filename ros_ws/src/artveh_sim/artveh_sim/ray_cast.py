@@ -8,12 +8,12 @@ scan intersects all beams with the segments in range at once (numpy). Ranges fol
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import numpy as np
 from numpy.typing import NDArray
-from shapely.geometry import LineString, LinearRing, Polygon
+from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 
@@ -81,7 +81,7 @@ class RangeSensor:
 
     def beam_angles(self) -> NDArray[np.float64]:
         """Beam angles relative to the heading [rad], shape (beams,)."""
-        return self.angle_min + self.angle_increment * np.arange(self.beams)
+        return self.angle_min + self.angle_increment * np.arange(self.beams, dtype=np.float64)
 
     def true_ranges(self, x: float, y: float, theta: float) -> NDArray[np.float64]:
         """Noise-free distance to the first obstacle along each beam [m] (inf: none in range)."""

@@ -56,6 +56,7 @@ once. A killed recorder (SIGKILL) leaves a bag that is complete up to its last f
 from __future__ import annotations
 
 import bisect
+import contextlib
 import importlib
 import time
 from pathlib import Path
@@ -311,10 +312,8 @@ class Recorder(ArtvehNode):
 
     def finish(self, executor: Any) -> None:
         """After a stop signal (``run_node``'s graceful stop): take what is queued, then close."""
-        try:
+        with contextlib.suppress(KeyboardInterrupt):  # a second signal: close at once
             self.drain(executor)
-        except KeyboardInterrupt:  # a second signal: close at once
-            pass
         self.close()
 
     def destroy_node(self) -> None:

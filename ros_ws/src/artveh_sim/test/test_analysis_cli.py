@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
-
 from artveh_sim.analysis import load_run, write_figures, write_overlay
+
+from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
 
 ROOT = Path(__file__).resolve().parents[4]
 SCRIPT = ROOT / "scripts" / "analyze_bag.py"

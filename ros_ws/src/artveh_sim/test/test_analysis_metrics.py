@@ -7,8 +7,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
-
 from artveh_model.params import VehicleParams
 from artveh_sim.analysis import BagReadError, compute_metrics, format_table, load_run
 from artveh_sim.analysis.metrics import (
@@ -16,6 +14,8 @@ from artveh_sim.analysis.metrics import (
     reference_errors_polyline,
     tracking_errors,
 )
+
+from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
 
 R, C = 10.0, (0.0, 10.0)
 

@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
-
 from artveh_model.diagnostics import MPC, PLANT
 from artveh_model.kinematics import rear_pose
 from artveh_sim.analysis import compute_metrics, load_run
+
+from conftest_bag import circle_scenario, circle_trajectory, write_run_bag
 
 N = 20
 

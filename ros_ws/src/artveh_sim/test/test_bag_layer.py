@@ -5,13 +5,13 @@ from pathlib import Path
 
 import pytest
 
-from conftest_bag import NS, RECORDED_TYPES, Msgs
-
 from artveh_sim.bag import RECORDED, TOPICS, published_by, topic
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.reader import read_raw_bag
 from artveh_sim.bag.typestore import MessageDecoder, jazzy_typestore
 from artveh_sim.bag.writer import Rosbag2McapWriter
+
+from conftest_bag import NS, RECORDED_TYPES, Msgs
 
 NODES = ("plant", "range_sensor", "planner", "converter", "mpc", "recorder", "run_scenario")
 

@@ -14,8 +14,6 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest_bag import NS, RECORDED_TYPES, Msgs, circle_scenario
-
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
 from artveh_sim.bag.qos import make_qos
@@ -23,6 +21,8 @@ from artveh_sim.bag.reader import read_raw_bag
 from artveh_sim.bag.recovery import recover_bag
 from artveh_sim.bag.typestore import jazzy_typestore
 from artveh_sim.bag.writer import Rosbag2McapWriter
+
+from conftest_bag import NS, RECORDED_TYPES, Msgs, circle_scenario
 
 PKG_PATHS = os.pathsep.join(
     str(Path(__file__).resolve().parents[2] / p) for p in ("artveh_model", "artveh_sim")

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from shapely.geometry import LineString, Point, Polygon
-
-from types import SimpleNamespace
 
 from artveh_model.messages import scan_points_map
 from artveh_sim.ray_cast import RangeSensor

@@ -12,16 +12,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest_bag import NS, circle_scenario
-
 from artveh_sim.analysis import load_run
 from artveh_sim.bag.reader import read_raw_bag
+
+from conftest_bag import NS, circle_scenario
 
 rclpy = pytest.importorskip("rclpy")
 
 from builtin_interfaces.msg import Time  # noqa: E402
 from geometry_msgs.msg import PoseStamped, Vector3Stamped  # noqa: E402
-from nav_msgs.msg import Odometry, Path as PathMsg  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from nav_msgs.msg import Path as PathMsg  # noqa: E402
 from rclpy.duration import Duration  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402

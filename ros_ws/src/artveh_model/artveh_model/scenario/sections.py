@@ -3,8 +3,7 @@ obstacles, sensor, planner and controller (validated pydantic models)."""
 from __future__ import annotations
 
 import math
-
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     ConfigDict,
@@ -134,11 +133,9 @@ SlipConstant = Annotated[float, Field(gt=-_HALF_PI, lt=_HALF_PI)]
 SlipSchedule = Annotated[list[ValuePoint], _Seq, Field(min_length=1)]
 
 FrontSlipSpec = Annotated[
-    Union[
-        Annotated[SlipConstant, Tag("#constant")],
-        Annotated[SlipSchedule, Tag("#schedule")],
-        Annotated[TerrainSlipSpec, Tag("#terrain")],
-    ],
+    Annotated[SlipConstant, Tag("#constant")]
+    | Annotated[SlipSchedule, Tag("#schedule")]
+    | Annotated[TerrainSlipSpec, Tag("#terrain")],
     Discriminator(
         lambda v: None if _slip_kind(v) == "#coupled" else _slip_kind(v),
         custom_error_type="slip_shape",
@@ -147,12 +144,10 @@ FrontSlipSpec = Annotated[
 ]
 
 RearSlipSpec = Annotated[
-    Union[
-        Annotated[SlipConstant, Tag("#constant")],
-        Annotated[SlipSchedule, Tag("#schedule")],
-        Annotated[TerrainSlipSpec, Tag("#terrain")],
-        Annotated[Literal["coupled"], Tag("#coupled")],
-    ],
+    Annotated[SlipConstant, Tag("#constant")]
+    | Annotated[SlipSchedule, Tag("#schedule")]
+    | Annotated[TerrainSlipSpec, Tag("#terrain")]
+    | Annotated[Literal["coupled"], Tag("#coupled")],
     Discriminator(
         _slip_kind,
         custom_error_type="slip_shape",
@@ -195,10 +190,8 @@ def _speed_kind(v: Any) -> str | None:
 
 
 SpeedSpec = Annotated[
-    Union[
-        Annotated[Annotated[float, Field(ge=0)], Tag("#constant")],
-        Annotated[Annotated[list[SpeedPoint], _Seq, Field(min_length=1)], Tag("#schedule")],
-    ],
+    Annotated[Annotated[float, Field(ge=0)], Tag("#constant")]
+    | Annotated[Annotated[list[SpeedPoint], _Seq, Field(min_length=1)], Tag("#schedule")],
     Discriminator(
         _speed_kind,
         custom_error_type="speed_shape",
@@ -207,10 +200,8 @@ SpeedSpec = Annotated[
 ]
 
 RateSpec = Annotated[
-    Union[
-        Annotated[float, Tag("#constant")],
-        Annotated[Annotated[list[ValuePoint], _Seq, Field(min_length=1)], Tag("#schedule")],
-    ],
+    Annotated[float, Tag("#constant")]
+    | Annotated[Annotated[list[ValuePoint], _Seq, Field(min_length=1)], Tag("#schedule")],
     Discriminator(
         _speed_kind,
         custom_error_type="rate_shape",
@@ -266,10 +257,7 @@ def _type_kind(v: Any) -> str | None:
 
 
 ReferenceSpec = Annotated[
-    Union[
-        Annotated[CircleReference, Tag("#circle")],
-        Annotated[WaypointsReference, Tag("#waypoints")],
-    ],
+    Annotated[CircleReference, Tag("#circle")] | Annotated[WaypointsReference, Tag("#waypoints")],
     Discriminator(
         _type_kind,
         custom_error_type="reference_type",
@@ -337,11 +325,9 @@ class WallObstacle(_Model):
 
 
 ObstacleSpec = Annotated[
-    Union[
-        Annotated[CircleObstacle, Tag("#circle")],
-        Annotated[PolygonObstacle, Tag("#polygon")],
-        Annotated[WallObstacle, Tag("#wall")],
-    ],
+    Annotated[CircleObstacle, Tag("#circle")]
+    | Annotated[PolygonObstacle, Tag("#polygon")]
+    | Annotated[WallObstacle, Tag("#wall")],
     Discriminator(
         _type_kind,
         custom_error_type="obstacle_type",
@@ -410,7 +396,8 @@ class PlannerConfig(_Model):
     step3_max_repeats: int = Field(8, ge=1, description="Paper D step 3: most repetitions at one waypoint")
     fan_size: int = Field(7, ge=3, description="constant-curvature fallback candidates (odd)")
     score_heading_weight: float = Field(1.0, ge=0, description="fallback score: weight of the heading error [-]")
-    score_progress_weight: float = Field(0.3, ge=0, description="fallback score: weight of the goal-distance change [-]")
+    score_progress_weight: float = Field(
+        0.3, ge=0, description="fallback score: weight of the goal-distance change [-]")
     score_side_weight: float = Field(0.4, ge=0, description="fallback score: weight of turning against the side [-]")
     score_clearance_weight: float = Field(0.2, ge=0, description="fallback score: weight of a clearance shortfall [-]")
     episode_clear_updates: int = Field(
