@@ -8,6 +8,11 @@ log times and stamps, the same strings, and the same numbers: bit for bit, or, w
 shared helper changed only the rounding of a float, within 1e-9 relative on every sampled
 message (see :mod:`bag_fingerprint`).
 
+The runs pin ``controller.backend: sparse``: the baselines were recorded with the sparse QP,
+the default before the condensed form (issue 13) became it; the condensed form gives the
+same optimum within the solver's tolerance, not bit for bit (``artveh_mpc`` tests compare
+the two, closed loop included).
+
 Re-record a baseline only for an intended change of behaviour, and say so in the commit.
 """
 from __future__ import annotations
@@ -15,9 +20,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from bag_fingerprint import compare
-from graph_runs import run_scenario
+from graph_runs import SCENARIOS, run_scenario, write_scenario
 
 pytestmark = pytest.mark.graph
 
@@ -26,7 +32,9 @@ DATA = Path(__file__).resolve().parent / "data"
 
 @pytest.mark.parametrize("scenario", ["paper_c_circle_switching", "paper_d_fig7a"])
 def test_shipped_scenario_gives_the_baseline_bag(scenario: str, tmp_path: Path) -> None:
-    run = run_scenario(scenario, tmp_path / "run")
+    controller = yaml.safe_load((SCENARIOS / f"{scenario}.yaml").read_text()).get("controller", {})
+    file = write_scenario(tmp_path / f"{scenario}.yaml", scenario, controller={**controller, "backend": "sparse"})
+    run = run_scenario(file, tmp_path / "run")
     assert run.returncode == 0, run.stderr + run.stdout
     diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out)
     assert not diffs, "\n".join(diffs)

@@ -14,7 +14,8 @@ setup(
     zip_safe=True,
     maintainer='artveh developers',
     maintainer_email='dev@artveh.invalid',
-    description='Switching model predictive controller: a bank of linear MPCs on the error-dynamics model solved with OSQP, selected by measured speed and slip; also the open-loop command source.',
+    description='Switching model predictive controller: a bank of linear MPCs on the error-dynamics model '
+                'solved with OSQP, selected by measured speed and slip; also the open-loop command source.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,10 +1,17 @@
-"""Switching model predictive controller: a bank of linear MPCs on the error-dynamics model solved with OSQP, selected by measured speed and slip; also the open-loop command source.
+"""Switching model predictive controller: a bank of linear MPCs on the error-dynamics model
+solved with OSQP, selected by measured speed and slip; also the open-loop command source.
 
 Modules (only ``mpc_node`` imports rclpy):
 
-* ``qp``: :class:`~artveh_mpc.qp.LinearMpc`, one sparse OSQP problem per controller, set
-  up once, ``solve(x, u_prev)`` per tick (only ``update(l, u)`` + warm start), status
-  checked on every solve; ``MpcWeights`` (Q, R, N of eq 24, slack), ``MpcSettings``.
+* ``problem``: ``MpcWeights`` (Q, R, N of eq 24, slack), ``MpcSettings``, ``MpcResult``, the
+  augmented model and the ``MpcBackend`` base both QP forms implement (set up once,
+  ``solve(x, u_prev)`` per tick).
+* ``qp``: :class:`~artveh_mpc.qp.LinearMpc`, the sparse QP (states as variables, one OSQP
+  problem, ``update(l, u)`` + warm start per tick, status checked on every solve).
+* ``condensed``: :class:`~artveh_mpc.condensed.CondensedMpc` (predictions eliminated; the
+  unconstrained optimum when no row binds, else OSQP warm-started from the shifted plan with
+  a certified tolerance ladder); ``active_set``: the KKT-checked active-set correction.
+* ``backends``: the backends by name (``DEFAULT_BACKEND``: condensed).
 * ``feedback``: converter errors -> MPC state ``[e_d, e_h, ec_hat, gamma]``, with the
   measured slip (course heading error, slip steady-turn curvature; see its docstring).
 * ``bank``: Paper C's 12 and Paper B's 3 controller specs (nominal points, alpha rule,

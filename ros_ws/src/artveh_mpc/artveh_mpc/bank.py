@@ -1,4 +1,4 @@
-"""The controller bank: one :class:`LinearMpc` per operating region, all built at start-up.
+"""The controller bank: one MPC (sparse or condensed QP) per operating region, all built at start-up.
 
 Tables (``bank_specs``):
 
@@ -40,8 +40,9 @@ from numpy.typing import ArrayLike
 
 from artveh_model.params import VehicleParams
 
+from .backends import BACKENDS, resolve_backend
 from .errors import MpcConfigError
-from .qp import LinearMpc, MpcResult, MpcSettings, MpcWeights
+from .problem import MpcBackend, MpcResult, MpcSettings, MpcWeights
 from .selector import Region, paper_b_regions, paper_c_regions
 
 __all__ = [
@@ -168,15 +169,19 @@ class ControllerBank:
 
     Switching is bumpless: the input of the previous tick is part of every controller's
     initial state (its du term starts from it), and the incoming controller is warm-started
-    from the outgoing controller's plan (:meth:`LinearMpc.seed`).
+    from the outgoing controller's plan (:meth:`MpcBackend.seed`).
 
     Args:
         specs: Controller specifications (e.g. from :func:`bank_specs`).
         p: Vehicle parameters.
         settings: Shared horizons, bounds and solver settings.
+        backend: QP form of every controller, "sparse" or "condensed"
+            (``artveh_mpc.backends``); None: ``DEFAULT_BACKEND``.
     """
 
-    def __init__(self, specs: Sequence[ControllerSpec], p: VehicleParams, settings: MpcSettings) -> None:
+    def __init__(
+        self, specs: Sequence[ControllerSpec], p: VehicleParams, settings: MpcSettings, backend: str | None = None
+    ) -> None:
         if not specs:
             raise MpcConfigError("a bank needs at least one controller")
         self.specs = {s.index: s for s in specs}
@@ -184,9 +189,10 @@ class ControllerBank:
             raise MpcConfigError("duplicate controller numbers in the bank")
         self.settings = settings
         self.params = p
-        self.controllers: dict[int, LinearMpc] = {
-            s.index: LinearMpc.from_error_model(s.v0, s.beta0, s.alpha0, p, s.weights, settings, s.variant)
-            for s in specs
+        self.backend = resolve_backend(backend)
+        cls = BACKENDS[self.backend]
+        self.controllers: dict[int, MpcBackend] = {
+            s.index: cls.from_error_model(s.v0, s.beta0, s.alpha0, p, s.weights, settings, s.variant) for s in specs
         }
         self._last_index: int | None = None
         self._last_plan: np.ndarray | None = None
@@ -196,7 +202,7 @@ class ControllerBank:
         """Controller numbers in the bank."""
         return sorted(self.controllers)
 
-    def __getitem__(self, index: int) -> LinearMpc:
+    def __getitem__(self, index: int) -> MpcBackend:
         return self.controllers[index]
 
     def reset(self) -> None:

@@ -1,7 +1,8 @@
 """ROS-free closed loop: slip kinematics plant + analytic circle errors + a PathController.
 
 This is the harness that verifies the controllers before (and independently of) the ROS
-graph: it integrates ``artveh_model.kinematics.rk4_step`` with the scenario's slip
+graph: it integrates with the plant's own sub-step loop
+(``artveh_model.kinematics.integrate_held_rate``, RK4) and the scenario's slip
 (``SlipModel.angles`` re-evaluated at every plant sub-step, so a ``coupled`` rear slip
 follows gamma), holds each command over one control period as the plant does, and computes
 the errors against the circle in closed form instead of through the converter:
@@ -11,27 +12,29 @@ the errors against the circle in closed form instead of through the converter:
 * ``e_h = wrap(theta1 - phi)`` with the tangent ``phi = atan2(P1 - c) +- pi/2``;
 * ``e_c = sin(gamma) / (l1 cos(gamma) + l2) -+ 1/R``.
 
-The articulation is additionally clipped to ``max_articulation`` after each sub-step (what
-a plant with a hard joint stop would do); ``max_abs_gamma`` is recorded *before* that clip,
-so a controller that tries to exceed the bound is caught.
+The plant holds the articulation within ``max_articulation`` (a hard joint stop); so that a
+controller that tries to exceed the bound is caught, ``max_abs_gamma`` records the largest
+``|gamma_k + u_k Ts|``, the angle each command asks for, before that stop.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from artveh_model.angles import wrap_angle
-from artveh_model.kinematics import rk4_step
+from artveh_model.geometry import steady_curvature
+from artveh_model.kinematics import integrate_held_rate
 from artveh_model.params import VehicleParams
+from artveh_model.scenario import CircleReference, Scenario
 from artveh_model.schedule import PiecewiseConstant
 from artveh_model.slip import SlipModel
 
 from .controller import PathController, controller_from_config
 from .errors import MpcConfigError
-from .feedback import steady_curvature
 
 __all__ = ["CircleRef", "ClosedLoopResult", "circle_errors", "simulate", "simulate_scenario"]
 
@@ -153,7 +156,8 @@ def simulate(
     x = np.zeros(4) if initial is None else np.asarray(initial, dtype=np.float64).copy()
     n = int(math.floor(duration / ts + 1e-9))
     controller.reset()
-    rec = {k: np.zeros(n) for k in ("t", "e_d", "e_h", "gamma", "u", "v", "beta", "alpha", "solve_time", "solve_cpu", "slack")}
+    keys = ("t", "e_d", "e_h", "gamma", "u", "v", "beta", "alpha", "solve_time", "solve_cpu", "slack")
+    rec = {k: np.zeros(n) for k in keys}
     mode = np.zeros(n, dtype=np.int64)
     level = np.zeros(n, dtype=np.int64)
     iters = np.zeros(n, dtype=np.int64)
@@ -171,13 +175,10 @@ def simulate(
         rec["solve_cpu"][k] = out.result.solve_cpu
         mode[k], level[k], iters[k] = out.mode, int(out.level), out.result.iterations
         xy[k] = x[:2]
-        uu = np.array([v, out.u])
-        for i in range(sub):
-            ti = t + i * sim_step
-            b, a = slip.angles(ti, x, p)
-            x = rk4_step(x, uu, p, sim_step, b, a)
-            gmax_seen = max(gmax_seen, abs(float(x[3])))
-            x[3] = min(max(x[3], -p.max_articulation), p.max_articulation)
+        # what the command asks for, before the plant holds the angle at its limit
+        gmax_seen = max(gmax_seen, abs(float(x[3]) + out.u * ts))
+        # the plant's integration: its sub-steps, speed schedule and slip
+        x, _ = integrate_held_rate(x, out.u, p, t, sim_step, sub, speed.at, lambda ti, xi: slip.angles(ti, xi, p))
     return ClosedLoopResult(
         t=rec["t"],
         e_d=rec["e_d"],
@@ -198,7 +199,9 @@ def simulate(
     )
 
 
-def simulate_scenario(scenario, controller: PathController | None = None, duration: float | None = None, **build) -> ClosedLoopResult:  # noqa: ANN001 - artveh_model.scenario.Scenario
+def simulate_scenario(
+    scenario: Scenario, controller: PathController | None = None, duration: float | None = None, **build: Any
+) -> ClosedLoopResult:
     """Closed loop of a circle scenario file (``artveh_model.scenario.Scenario``).
 
     Args:
@@ -212,7 +215,7 @@ def simulate_scenario(scenario, controller: PathController | None = None, durati
         The per-tick records.
     """
     ref = scenario.reference
-    if ref is None or getattr(ref, "type", None) != "circle":
+    if not isinstance(ref, CircleReference):
         raise MpcConfigError("simulate_scenario needs a circle reference")
     p = scenario.vehicle_params()
     if controller is None:

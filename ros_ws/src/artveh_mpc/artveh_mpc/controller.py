@@ -19,19 +19,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
+from artveh_model.scenario import ControllerConfig
 from artveh_model.schedule import PiecewiseConstant
 
 from .bank import ControllerBank, bank_specs
 from .errors import MpcConfigError
 from .fallback import FallbackChain, FallbackConfig, FallbackLevel
 from .feedback import model_state
-from .qp import MpcResult, MpcSettings, MpcWeights
+from .problem import MpcResult, MpcSettings, MpcWeights
 from .selector import ModeSelector
 
 __all__ = [
@@ -81,7 +83,7 @@ class FixedMode:
         """Nothing to forget beyond the first call."""
         self.active = None
 
-    def select(self, v: float, beta: float, t: float) -> int:  # noqa: ARG002 - same signature as ModeSelector
+    def select(self, v: float, beta: float, t: float) -> int:  # same signature as ModeSelector.select
         """The fixed controller number."""
         self.active = self.index
         return self.index
@@ -165,6 +167,7 @@ class PathController:
         slip_compensation: bool = True,
         fallback: FallbackConfig | None = None,
         solver: dict | None = None,
+        backend: str | None = None,
     ) -> PathController:
         """A controller from the scenario's controller settings (plain arguments).
 
@@ -188,6 +191,7 @@ class PathController:
             slip_compensation: See ``feedback.model_state``.
             fallback: Fallback thresholds.
             solver: Extra :class:`MpcSettings` fields (eps_abs, max_iter, ...).
+            backend: QP form, "sparse" or "condensed"; None: ``backends.DEFAULT_BACKEND``.
 
         Returns:
             The controller, with every OSQP problem set up.
@@ -210,10 +214,10 @@ class PathController:
         if kind == "single":
             if index is None or index not in {s.index for s in specs}:
                 raise MpcConfigError(f"single needs an index in 1..{len(specs)} for table {table}, got {index!r}")
-            bank = ControllerBank([s for s in specs if s.index == index], p, settings)
+            bank = ControllerBank([s for s in specs if s.index == index], p, settings, backend)
             selector: ModeSelector | FixedMode = FixedMode(index)
         else:
-            bank = ControllerBank(specs, p, settings)
+            bank = ControllerBank(specs, p, settings, backend)
             selector = ModeSelector([s.region for s in specs], hysteresis_speed, hysteresis_slip, min_dwell)
         return cls(bank, selector, p, slip_compensation, fallback)
 
@@ -362,7 +366,7 @@ def predict_path(
     return out
 
 
-def controller_from_config(cfg, p: VehicleParams, ts: float, **overrides) -> PathController:  # noqa: ANN001 - ControllerConfig
+def controller_from_config(cfg: ControllerConfig, p: VehicleParams, ts: float, **overrides: Any) -> PathController:
     """:meth:`PathController.build` from a scenario's ``ControllerConfig`` (+ overrides)."""
     kind = overrides.pop("kind", cfg.type)
     if kind == "open_loop":
@@ -380,9 +384,8 @@ def controller_from_config(cfg, p: VehicleParams, ts: float, **overrides) -> Pat
         hysteresis_speed=cfg.hysteresis_speed,
         hysteresis_slip=cfg.hysteresis_slip,
         min_dwell=cfg.min_dwell,
+        slip_compensation=cfg.slip_compensation,
+        backend=cfg.backend,  # None: artveh_mpc.backends.DEFAULT_BACKEND
     )
-    for opt in ("slip_compensation", "alpha_rule"):
-        if hasattr(cfg, opt):
-            args[opt] = getattr(cfg, opt)
     args.update(overrides)
     return PathController.build(p, ts, **args)

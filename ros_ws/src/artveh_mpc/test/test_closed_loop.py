@@ -55,6 +55,17 @@ def test_paper_c_switching_meets_the_acceptance(paper_c, paper_c_switching):
     assert s["iter_p99"] <= 200
 
 
+def test_paper_c_condensed_backend_closes_the_loop_as_the_sparse_one(paper_c, paper_c_switching):
+    """Same acceptance with the condensed QP, and RMS e_d within 10% of the sparse form's."""
+    r = simulate_scenario(paper_c, backend="condensed")
+    s = _report("paper C switching, condensed", r)
+    assert r.finite
+    assert s["rms_ed"] <= 0.10 and s["max_ed"] <= 0.30 and s["max_level"] <= 1
+    assert s["max_abs_gamma"] <= paper_c.vehicle.max_articulation + 1e-9
+    assert abs(s["rms_ed"] - paper_c_switching.rms_ed) <= 0.1 * paper_c_switching.rms_ed
+    np.testing.assert_array_equal(r.mode, paper_c_switching.mode)  # the same regions, switched at the same ticks
+
+
 def test_paper_c_single_controller_2_fails_as_the_thesis_says(paper_c, paper_c_switching):
     r = simulate_scenario(load_scenario(SCEN / "paper_c_circle_single.yaml"))
     s = _report("paper C single 2", r)

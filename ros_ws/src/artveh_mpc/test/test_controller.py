@@ -62,7 +62,9 @@ def test_escalation_to_a_stop_request_and_recovery():
 
 
 def test_solver_failure_uses_the_saturated_gain_on_a_good_state():
-    c = make(kind="single", index=9, solver=dict(max_iter=1, accept_inaccurate=False))
+    # The sparse form fails at one iteration (the condensed one would answer this unconstrained
+    # state exactly without OSQP, so it cannot be made to fail here).
+    c = make(kind="single", index=9, solver=dict(max_iter=1, accept_inaccurate=False), backend="sparse")
     outs = [c.step(0.2 * k, **dict(GOOD, e_d=0.15)) for k in range(3)]
     assert all(not o.result.ok for o in outs)
     assert outs[0].level == FallbackLevel.SAFE_INPUT  # no plan: gain on the state

@@ -14,7 +14,7 @@ from artveh_mpc.bank import ControllerBank, alpha_nominal, bank_specs, default_w
 from artveh_mpc.closed_loop import CircleRef, circle_errors
 from artveh_mpc.errors import MpcConfigError
 from artveh_mpc.feedback import model_state, steady_curvature
-from artveh_mpc.qp import MpcSettings
+from artveh_mpc.problem import MpcSettings
 
 P = VehicleParams()
 
@@ -86,12 +86,12 @@ def test_bank_specs_nominal_points():
 def test_bank_builds_every_problem_once_and_switches_bumplessly():
     bank = ControllerBank(bank_specs("paper_c", P), P, MpcSettings())
     assert bank.indices == list(range(1, 13))
-    solvers = {i: bank[i]._solver for i in bank.indices}  # noqa: SLF001
+    solvers = {i: bank[i]._solver for i in bank.indices}
     x = np.array([0.05, 0.01, 0.0, 0.02])
     r1 = bank.solve(5, x, 0.0)
     r2 = bank.solve(6, x, r1.u)  # switch: incoming controller starts from the current input
     assert r1.ok and r2.ok
     assert abs(r2.u - r1.u) < 0.05
-    assert {i: bank[i]._solver for i in bank.indices} == solvers  # noqa: SLF001
+    assert {i: bank[i]._solver for i in bank.indices} == solvers
     with pytest.raises(MpcConfigError):
         bank.solve(13, x, 0.0)

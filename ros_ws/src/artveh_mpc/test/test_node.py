@@ -126,7 +126,7 @@ def test_mpc_answers_every_tick_with_its_stamp(ros, tmp_path, spin_until):
         h.wait_matched()
         for k in range(4):
             ns = h.tick(k)
-            assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1 and h.diag_for(ns)), f"no answer to tick {k}"
+            assert h.spin_until(lambda ns=ns: len(h.cmd_for(ns)) == 1 and h.diag_for(ns)), f"no answer to tick {k}"
             cmd = h.cmd_for(ns)[0]
             assert list(cmd.name) == ["articulation"] and math.isfinite(cmd.velocity[0])
             d = h.diag_for(ns)[0]
@@ -200,7 +200,7 @@ def test_open_loop_publishes_the_schedule(ros, tmp_path, spin_until):
         got = []
         for k in range(5):
             ns = h.tick(k, error=False)
-            assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1), f"no open-loop answer to tick {k}"
+            assert h.spin_until(lambda ns=ns: len(h.cmd_for(ns)) == 1), f"no open-loop answer to tick {k}"
             got.append(h.cmd_for(ns)[0].velocity[0])
         assert got == [0.04, 0.04, 0.04, -0.02, -0.02]  # t = 0, 0.2, 0.4, 0.6, 0.8
         assert h.spin_until(lambda: len(h.modes) >= 5)

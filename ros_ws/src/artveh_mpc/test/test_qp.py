@@ -10,7 +10,8 @@ import pytest
 from artveh_model.error_dynamics import discretize_zoh, error_model
 from artveh_model.params import VehicleParams
 from artveh_mpc.errors import MpcConfigError
-from artveh_mpc.qp import LinearMpc, MpcSettings, MpcWeights
+from artveh_mpc.problem import MpcSettings, MpcWeights
+from artveh_mpc.qp import LinearMpc
 
 P = VehicleParams()
 TIGHT = dict(eps_abs=1e-10, eps_rel=1e-10, max_iter=200000, polishing=True)
@@ -165,12 +166,12 @@ def test_failed_solve_is_reported_and_resets_the_warm_start():
 
 def test_one_problem_set_up_once():
     mpc = LinearMpc.from_error_model(2.0, 0.0, 0.0, P, MpcWeights(), MpcSettings())
-    solver = mpc._solver  # noqa: SLF001 - white-box: the instance never changes
-    P0, A0 = mpc._P.copy(), mpc._A.copy()  # noqa: SLF001
+    solver = mpc._solver  # white-box: the instance never changes
+    P0, A0 = mpc._P.copy(), mpc._A.copy()
     for k in range(20):
         assert mpc.solve(np.array([0.01 * k, 0.0, 0.0, 0.0]), 0.0).ok
-    assert mpc._solver is solver  # noqa: SLF001
-    assert (mpc._P != P0).nnz == 0 and (mpc._A != A0).nnz == 0  # noqa: SLF001
+    assert mpc._solver is solver
+    assert (mpc._P != P0).nnz == 0 and (mpc._A != A0).nnz == 0
     assert mpc.n_variables == 5 * 11 + 5 + 1
 
 

@@ -476,6 +476,12 @@ class ControllerConfig(_Model):
         description="form the MPC state with the measured slip (course heading error e_h + beta, "
         "slip steady-turn curvature; artveh_mpc.feedback); false: the converter's errors as they are",
     )
+    backend: Literal["condensed", "sparse"] | None = Field(
+        None,
+        description="QP form of every MPC: condensed (predictions eliminated: only the free inputs and the "
+        "slack) or sparse (predicted states as variables); both solve the same problem; null: the MPC "
+        "package's default (artveh_mpc.backends.DEFAULT_BACKEND, condensed)",
+    )
 
     @field_validator("articulation_rate")
     @classmethod
