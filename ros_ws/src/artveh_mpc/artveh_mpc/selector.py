@@ -144,7 +144,8 @@ class ModeSelector:
         idx = [r.index for r in regions]
         if len(set(idx)) != len(idx):
             raise MpcConfigError(f"duplicate controller numbers in the table: {idx}")
-        limits = (("hysteresis_speed", hysteresis_speed), ("hysteresis_slip", hysteresis_slip), ("min_dwell", min_dwell))
+        limits = (("hysteresis_speed", hysteresis_speed), ("hysteresis_slip", hysteresis_slip),
+                  ("min_dwell", min_dwell))
         for name, val in limits:
             if not (math.isfinite(val) and val >= 0.0):
                 raise MpcConfigError(f"{name} must be finite and >= 0, got {val!r}")

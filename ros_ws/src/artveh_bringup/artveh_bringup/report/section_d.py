@@ -1,0 +1,86 @@
+"""The report's Paper D section: every arena with its runs, the d_min sweep (Fig 10), and the
+arenas beyond the thesis."""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import partial
+
+from .figures import fig_arena, fig_sweep_bars
+from .navigation import SweepPoint, arenas_of, sweep_point, verdict_dmin_sweep, verdict_navigation
+from .papers import PAPERS
+from .records import RunRecord
+from .tables import NAV_ROWS, metrics_table
+from .verdicts import Verdict
+from .writer import ReportWriter
+
+__all__ = ["write_paper_d"]
+
+
+def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
+    """Paper D: per arena its figure, metrics and verdict; the sweep's figures and verdicts; each
+    run's navigation figure; then the beyond-the-thesis arenas (their checks are not verdicts on
+    the thesis)."""
+    w.paper_header("D", recs)
+    w.failed_list(recs)
+    thesis = [r for r in recs if r.name.startswith("paper_d_")]
+    beyond = [r for r in recs if not r.name.startswith("paper_d_")]
+    if not recs:
+        w.doc.p("No Paper D scenario was found among the runs: Paper D was not reproduced.")
+        w.add_verdicts([Verdict("D", "Figs 7-10", PAPERS["D"].claims, "-", None,
+                                "Paper D could not be judged: no Paper D scenario was run.")])
+        return
+    ok = [r for r in thesis if not r.failed and r.run.scenario is not None]
+    sweep_points: list[SweepPoint] = []
+    w.doc.h(3, "Our figures, metrics and verdicts")
+    for arena in arenas_of(ok):
+        label, slug = arena.label, arena.slug
+        if arena.single:
+            w.doc.h(4, label)
+            w.safe_figure(lambda: fig_arena(f"Paper D {label}: paths of both bodies", arena.single),
+                          f"paper_d_{slug}", f"Paper D {label}: obstacles and walls (grey), sensed points "
+                          "(red dots), both bodies' paths (P1 solid, P2 dashed), starts with heading arrows, "
+                          "goals (stars) and the d_min circle at each run's closest approach; equal axes in "
+                          "metres.")
+            w.doc.table(*metrics_table(arena.single, NAV_ROWS))
+            w.add_verdicts([verdict_navigation(label, arena.single)])
+        if arena.sweep:
+            w.doc.h(4, f"{label}: d_min sweep")
+            w.safe_figure(
+                lambda: fig_arena(f"Paper D Fig 10: d_min sweep in {label}", arena.sweep,
+                                  lambda r: f" (d_min = {r.run.scenario.planner.safe_distance:g} m)"),
+                f"paper_d_{slug}_dmin_sweep",
+                f"Paper D Fig 10 ({label}): paths of both bodies for each safety distance d_min, one start "
+                "and goal, with obstacles, sensed points and each run's d_min circle at its closest "
+                "approach; equal axes in metres.")
+            pts = [sweep_point(r) for r in arena.sweep]
+            sweep_points += pts
+            w.safe_figure(lambda: fig_sweep_bars(pts), f"paper_d_{slug}_dmin_numbers",
+                          "Paper D Fig 10 in numbers: path length of P1 to the goal [m] and total turning "
+                          "sum|d theta1| [rad] against d_min [m].")
+            w.doc.table(*metrics_table(arena.sweep, NAV_ROWS))
+            w.add_verdicts([verdict_navigation(f"{label}, d_min sweep runs", arena.sweep),
+                            verdict_dmin_sweep(pts)])
+    w.doc.p("Not reproduced as a run: Paper D Fig 6, a geometric illustration of Bezier smoothing with 3, 4 "
+            "and 6 control points (the planner's smoothing is unit-tested in artveh_planner).", "note")
+    if not sweep_points:
+        w.add_verdicts([Verdict("D", "Fig 10 d_min sweep", "a large d_min makes the path oscillate", "-",
+                                None, "No d_min sweep (same arena, start and goal, different d_min) was "
+                                "among the runs, so Fig 10 was not reproduced.")])
+    # Per-run navigation figures from the analysis library.
+    w.doc.h(4, "Each run (analysis library's navigation figure)")
+    from artveh_sim.analysis.figures import fig_navigation
+
+    for r in ok:
+        w.safe_figure(partial(fig_navigation, r.run), f"run_{r.name}_navigation",
+                      f"{r.name}: path with obstacles, sensed points, the d_min circle at the closest "
+                      "approach, start and goal (artveh_sim.analysis.figures.fig_navigation); metres.")
+    if beyond:
+        w.doc.h(3, "Beyond the thesis: arenas where the articulated body matters")
+        w.doc.p("The thesis' planner checks the distance from a point; these arenas test the project's "
+                "planner, which checks both bodies' footprints. The thesis makes no claim here.")
+        for r in [r for r in beyond if not r.failed and r.run.scenario is not None]:
+            w.safe_figure(partial(fig_arena, f"{r.name} (beyond the thesis)", [r]), f"beyond_{r.name}",
+                          f"{r.name}: obstacles, sensed points, both bodies' paths, start, goal and the d_min "
+                          "circle at the closest approach; metres.")
+        w.doc.table(*metrics_table(beyond, NAV_ROWS))
+        w.add_verdicts([verdict_navigation(r.name, [r], beyond=True) for r in beyond])
