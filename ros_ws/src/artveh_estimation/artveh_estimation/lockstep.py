@@ -1,0 +1,211 @@
+"""The estimator in the graph's time (ROS-free): inputs per tick, measurements in order, answers per tick.
+
+:class:`EstimatorLoop` is what the node (and the ROS-free closed loop) drives. It receives,
+in any order, the commands (``vehicle/cmd_articulation``, stamped with the tick they answer),
+the measurements, and the ticks of the simulation clock, and says which ticks can be
+answered; :meth:`EstimatorLoop.answer` fuses the measurements up to that tick in stamp order
+and returns the estimate at the tick.
+
+Inputs: the command stamped ``t_j`` is the articulation rate the plant holds over
+``[t_j, t_{j+1})``; before the first command it is 0 (the plant starts at rest in
+gamma). The filter predicts across tick boundaries with the command of each interval (cut
+to the vehicle's rate bound, as the plant does).
+
+When tick k can be answered:
+
+* **lockstep** (``expected`` given): the plant publishes, at tick k, every reading taken in
+  ``(t_{k-1}, t_k]`` (``(-1, 0]`` for tick 0), and ``expected(t_{k-1}, t_k)`` lists them (the
+  scenario fixes each sensor's stamps and dropouts, ``artveh_sim.sensors.SensorSuite``);
+  tick k is ready when the clock has reached ``t_k``, the command of tick k-1 has come
+  (k >= 1), and every expected reading has arrived. So the answer does not depend on
+  message timing: a run is deterministic. (A tick the plant re-publishes unanswered is
+  answered without its command, with the last one known: see :meth:`EstimatorLoop.ready`.)
+* **realtime** (``expected`` None): tick k is ready when the clock has reached it; it is
+  answered with what has arrived, and the filter is not advanced past its last
+  measurement (a reading that comes late is still fused at its own stamp).
+
+A measurement older than the filter's time, or a (kind, stamp) seen before (a re-published
+tick), is not fused again (counted in ``late`` and ``duplicates``).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from artveh_model.params import VehicleParams
+
+from .ekf import EkfConfig, Estimate, SlipEkf
+from .measurements import Measurement
+from .process import N_STATE
+
+__all__ = ["EstimatorLoop", "prior_from_scenario"]
+
+#: ``(after_ns, until_ns) -> [(kind, stamp_ns), ...]``: the readings a tick brings.
+Expected = Callable[[int, int], list[tuple[str, int]]]
+
+
+def prior_from_scenario(scenario) -> NDArray[np.float64]:  # noqa: ANN001 - artveh_model.scenario.Scenario
+    """The estimator's prior mean: the scenario's initial pose and articulation (where the user
+    put the vehicle), speed 0, no slip; its spread is ``EkfConfig.initial_std``."""
+    s = np.zeros(N_STATE)
+    s[:4] = scenario.initial_state()
+    return s
+
+
+class EstimatorLoop:
+    """Ticks, commands and measurements in; one estimate per tick out.
+
+    Args:
+        p: Vehicle parameters (the rate bound cuts the commands).
+        config: Filter tuning.
+        prior: Prior mean ``[x1, y1, theta1, gamma, v, beta, alpha]`` at t = 0.
+        period_ns: Control period [ns] (tick k at ``k * period_ns``).
+        expected: Lockstep's list of readings per tick (module docstring); None: realtime.
+    """
+
+    def __init__(self, p: VehicleParams, config: EkfConfig, prior: NDArray[np.float64], period_ns: int,
+                 expected: Expected | None = None) -> None:
+        self.params = p
+        self.ekf = SlipEkf(p, config, prior, 0)
+        self.period_ns = int(period_ns)
+        self.expected = expected
+        self.next_tick = 0
+        self.clock_ns = -1
+        self.commands: dict[int, float] = {}
+        self._pending: list[Measurement] = []
+        self._seen: set[tuple[str, int]] = set()
+        self.late = 0
+        self.duplicates = 0
+        self.last_answer: Estimate | None = None
+        self.last_answer_tick = -1
+        self.last_fused: dict[str, int] = {}  # kind -> stamp of its last fused measurement [ns]
+
+    # ------------------------------------------------------------------ inputs
+
+    def add_clock(self, stamp_ns: int) -> None:
+        """The simulation clock reached ``stamp_ns``."""
+        self.clock_ns = max(self.clock_ns, int(stamp_ns))
+
+    def add_command(self, stamp_ns: int, gamma_dot: float) -> None:
+        """The command stamped ``stamp_ns`` (a tick's stamp): held over that tick's period."""
+        tick = int(stamp_ns) // self.period_ns
+        rate_max = self.params.max_articulation_rate
+        if rate_max is not None:
+            gamma_dot = min(max(gamma_dot, -rate_max), rate_max)
+        self.commands[tick] = float(gamma_dot)
+
+    def add_measurement(self, m: Measurement) -> bool:
+        """Queue a measurement; False when it is not fused: a duplicate (seen before, or in
+        lockstep stamped at or before the last answered tick: a re-published tick) or late
+        (older than the filter's time)."""
+        key = (m.kind, m.stamp_ns)
+        if key in self._seen or (self.expected is not None and m.stamp_ns <= self._answered_ns()):
+            self.duplicates += 1
+            return False
+        if m.stamp_ns < self.ekf.stamp_ns:
+            self.late += 1
+            return False
+        self._seen.add(key)
+        self._pending.append(m)
+        return True
+
+    def add_unusable(self, kind: str, stamp_ns: int) -> None:
+        """A reading of ``kind`` stamped ``stamp_ns`` came but could not be used (rejected at
+        the subscriber): the tick it belongs to does not wait for it."""
+        self._seen.add((kind, int(stamp_ns)))
+
+    # ------------------------------------------------------------------ ticks
+
+    def tick_ns(self, tick: int) -> int:
+        """Stamp of tick k [ns]."""
+        return tick * self.period_ns
+
+    def _answered_ns(self) -> int:
+        return self.tick_ns(self.last_answer_tick) if self.last_answer_tick >= 0 else -1
+
+    def ready(self, require_command: bool = True) -> bool:
+        """The next tick can be answered now.
+
+        Args:
+            require_command: Lockstep: wait for the command of the previous tick. False when
+                the plant re-publishes a tick that has not been answered (the graph stalls,
+                e.g. a command lost at start-up): it is answered with the last command known.
+        """
+        k = self.next_tick
+        t_k = self.tick_ns(k)
+        if self.clock_ns < t_k:
+            return False
+        if self.expected is None:
+            return True
+        if require_command and k >= 1 and (k - 1) not in self.commands:
+            return False
+        after = self.tick_ns(k - 1) if k >= 1 else -1
+        return all(key in self._seen for key in self.expected(after, t_k))
+
+    def input_at(self, stamp_ns: int) -> float:
+        """The articulation rate the plant applies just before ``stamp_ns`` [rad/s] (the
+        command of the interval ``(t_j, t_{j+1}]`` holding it; 0 before any command)."""
+        tick = -(-int(stamp_ns) // self.period_ns) - 1
+        return self._command(tick)
+
+    def _command(self, tick: int) -> float:
+        if tick in self.commands:
+            return self.commands[tick]
+        earlier = [j for j in self.commands if j < tick]
+        return self.commands[max(earlier)] if earlier else 0.0
+
+    def predict_to(self, t_ns: int) -> None:
+        """Advance the filter to ``t_ns`` with each interval's command."""
+        while self.ekf.stamp_ns < t_ns:
+            t0 = self.ekf.stamp_ns
+            tick = t0 // self.period_ns
+            t1 = min(self.tick_ns(tick + 1), t_ns)
+            self.ekf.predict(t1, self._command(tick))
+
+    def answer(self) -> Estimate:
+        """Answer the next tick (call when :meth:`ready`): fuse what has come up to it, in
+        stamp order, and return the estimate at the tick."""
+        k = self.next_tick
+        t_k = self.tick_ns(k)
+        due = sorted((m for m in self._pending if m.stamp_ns <= t_k), key=lambda m: m.order)
+        self._pending = [m for m in self._pending if m.stamp_ns > t_k]
+        for m in due:
+            if m.stamp_ns < self.ekf.stamp_ns:
+                self.late += 1
+                continue
+            self.predict_to(m.stamp_ns)
+            outcome = self.ekf.update(m, self.input_at(m.stamp_ns))
+            if outcome.accepted:
+                self.last_fused[m.kind] = m.stamp_ns
+        if self.expected is not None:
+            self.predict_to(t_k)
+        est = self._estimate_at(t_k)
+        self.last_answer, self.last_answer_tick = est, k
+        self.next_tick = k + 1
+        self._forget(t_k)
+        return est
+
+    def _estimate_at(self, t_ns: int) -> Estimate:
+        """The estimate at ``t_ns``: predicted there across the intervals' commands (the
+        filter itself is advanced only in lockstep)."""
+        if self.ekf.stamp_ns >= t_ns:
+            return self.ekf.estimate(None, self.input_at(t_ns))
+        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns
+        self.predict_to(t_ns)
+        est = self.ekf.estimate(None, self.input_at(t_ns))
+        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns = saved
+        return est
+
+    def _forget(self, t_ns: int) -> None:
+        """Drop what no later answer needs: commands of intervals the filter has passed
+        (the latest of them stays, as the fallback input) and seen keys up to the answer
+        (lockstep) or before the filter's time (realtime)."""
+        base = self.ekf.stamp_ns // self.period_ns - 1
+        older = [j for j in self.commands if j < base]
+        for j in older:
+            if j != max(older):
+                del self.commands[j]
+        horizon = t_ns if self.expected is not None else self.ekf.stamp_ns - 1
+        self._seen = {key for key in self._seen if key[1] > horizon}

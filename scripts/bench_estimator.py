@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""bench_estimator.py [--duration S] [--repeat N] [--position-std M] [--closed-loop] [--json FILE]
+
+Update-time benchmark of the slip EKF (artveh_estimation.ekf): records the sensor readings
+and commands of the ROS-free closed loop of the shipped Paper C circle (the realistic sensor
+suite of the README: pose 10 Hz, articulation encoder 20 Hz, speed 10 Hz, gyro 50 Hz), then
+replays them into a fresh estimator N times and times every measurement's work, the
+prediction to its stamp (with each interval's command) plus the update, in wall time
+(perf_counter) and thread CPU time; the best of the repetitions is kept per measurement to
+suppress scheduling noise from other processes. Prints p50 / p99 / max per sensor and over
+all, and the per-tick answer (prediction to the tick, the estimate). Target: p99 <= 0.5 ms
+per measurement.
+
+--closed-loop also prints the acceptance table on the whole Paper C run (1200 s; about 25 s
+of CPU per row): tracking with the truth, with the estimates and with no slip information,
+the estimation errors, settling after the slip steps, 2-sigma consistency, and each sensor
+dropped for 10 s mid-run (600-610 s).
+"""
+
+import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
+
+import argparse
+import gc
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from artveh_estimation.closed_loop import reference_suite, simulate
+from artveh_estimation.ekf import EkfConfig
+from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
+from artveh_estimation.lockstep import EstimatorLoop, prior_from_scenario
+from artveh_estimation.measurements import Measurement, from_reading
+from artveh_estimation.process import A, B
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import tick_stamp_ns
+from artveh_sim.sensors import SensorSuite, TrueState
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIO = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios" / "paper_c_circle_switching.yaml"
+DROP_WINDOW = (600.0, 610.0)
+
+
+class Recording(SensorSuite):
+    """A suite that keeps every reading it gives."""
+
+    def __init__(self, suite: SensorSuite) -> None:
+        super().__init__(suite.sensors.values())
+        self.readings: list[Measurement] = []
+
+    def sample(self, truth: TrueState):  # noqa: ANN201 - SensorSuite.sample
+        out = super().sample(truth)
+        self.readings.extend(from_reading(r) for r in out)
+        return out
+
+
+def bench_updates(duration: float, repeat: int, position_std: float) -> dict:
+    sc = load_scenario(SCENARIO)
+    rec = Recording(reference_suite(position_std=position_std))
+    run = simulate(sc, rec, pose="estimated", slip="estimated", duration=duration)
+    period = tick_stamp_ns(1, sc.control_period)
+    readings = sorted(rec.readings, key=lambda m: m.order)
+    n = len(readings)
+    wall = np.full(n, np.inf)
+    cpu = np.full(n, np.inf)
+    tick_wall = np.full(len(run.t), np.inf)
+    gc.collect()
+    gc.freeze()  # as every node does after start-up
+    for _ in range(repeat):
+        loop = EstimatorLoop(sc.vehicle_params(), EkfConfig(), prior_from_scenario(sc), period, None)
+        for k, u in enumerate(run.u):
+            loop.add_command(k * period, float(u))
+        tick = 0
+        for i, m in enumerate(readings):
+            while m.stamp_ns > tick * period and tick < len(run.t):
+                t0 = time.perf_counter_ns()
+                loop.predict_to(tick * period)
+                loop.ekf.estimate(None, loop.input_at(tick * period))
+                tick_wall[tick] = min(tick_wall[tick], time.perf_counter_ns() - t0)
+                tick += 1
+            t0, c0 = time.perf_counter_ns(), time.thread_time_ns()
+            loop.predict_to(m.stamp_ns)
+            loop.ekf.update(m, loop.input_at(m.stamp_ns))
+            wall[i] = min(wall[i], time.perf_counter_ns() - t0)
+            cpu[i] = min(cpu[i], time.thread_time_ns() - c0)
+    gc.unfreeze()
+    kinds = np.array([m.kind for m in readings])
+
+    def stats(sel: np.ndarray) -> dict:
+        w, c = wall[sel] / 1e6, cpu[sel] / 1e6
+        return {"count": int(sel.sum()), "p50_ms": float(np.percentile(w, 50)), "p99_ms": float(np.percentile(w, 99)),
+                "max_ms": float(w.max()), "cpu_p50_ms": float(np.percentile(c, 50)),
+                "cpu_p99_ms": float(np.percentile(c, 99))}
+
+    out = {k: stats(kinds == k) for k in ("articulation", "speed", "gyro", "pose")}
+    out["all"] = stats(np.ones(n, dtype=bool))
+    tw = tick_wall[np.isfinite(tick_wall)] / 1e6
+    out["tick_answer"] = {"count": int(tw.size), "p50_ms": float(np.percentile(tw, 50)),
+                          "p99_ms": float(np.percentile(tw, 99)), "max_ms": float(tw.max())}
+    return out
+
+
+def row(sc, name: str, pose: str, slip: str, suite: SensorSuite) -> dict:  # noqa: ANN001 - Scenario
+    t0 = time.process_time()
+    r = simulate(sc, suite, pose=pose, slip=slip)
+    e, sd = r.error, r.std
+    after = r.t >= 10.0
+    steps = step_times(r.t, r.truth[:, B], 0.005)
+    ba = [B, A]
+    around = (r.t >= DROP_WINDOW[0] - 1.0) & (r.t <= DROP_WINDOW[1] + 10.0)
+    return {
+        "run": name, "pose": pose, "slip": slip, "rms_ed_m": r.rms_ed, "max_ed_m": float(np.max(np.abs(r.e_d))),
+        "rms_beta_rad": rms_after(r.t, e[:, B], 10.0), "rms_alpha_rad": rms_after(r.t, e[:, A], 10.0),
+        "settle_max_s_band02": float(np.max(settle_times(r.t, e[:, B], steps, 0.02, 2.0))),
+        "settle_max_s_band01": float(np.max(settle_times(r.t, e[:, B], steps, 0.01, 2.0))),
+        "within_2sigma_beta": share_within(e[after, B], sd[after, B]),
+        "within_2sigma_alpha": share_within(e[after, A], sd[after, A]),
+        "nees_beta_alpha_mean": float(np.mean(nees(e[after][:, ba], r.cov[after][:, ba][:, :, ba]))),
+        "max_std_beta_600_620": float(np.max(sd[around, B])), "std_beta_599": float(sd[np.searchsorted(r.t, 599.0), B]),
+        "max_std_pos_600_620": float(np.max(sd[around, 0])), "std_pos_599": float(sd[np.searchsorted(r.t, 599.0), 0]),
+        "finite": r.finite, **r.counters, "cpu_s": time.process_time() - t0,
+    }
+
+
+def closed_loop_table(position_std: float) -> list[dict]:
+    sc = load_scenario(SCENARIO)
+    rows = [row(sc, "truth", "truth", "truth", reference_suite(position_std=position_std)),
+            row(sc, "estimated pose, true slip", "estimated", "truth", reference_suite(position_std=position_std)),
+            row(sc, "estimated", "estimated", "estimated", reference_suite(position_std=position_std)),
+            row(sc, "no slip information", "truth", "none", reference_suite(position_std=position_std)),
+            row(sc, "estimated pose, no slip", "estimated", "none", reference_suite(position_std=position_std))]
+    for kind in ("pose", "articulation", "speed", "gyro"):
+        rows.append(row(sc, f"estimated, {kind} lost 600-610 s", "estimated", "estimated",
+                        reference_suite(position_std=position_std, drop=kind, window=DROP_WINDOW)))
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[1])
+    ap.add_argument("--duration", type=float, default=300.0, help="recorded closed-loop time [s] (default 300)")
+    ap.add_argument("--repeat", type=int, default=5, help="replays; the best time per measurement is kept")
+    ap.add_argument("--position-std", type=float, default=0.02, help="pose sensor position std [m] (default 0.02)")
+    ap.add_argument("--closed-loop", action="store_true", help="also print the acceptance table (1200 s runs)")
+    ap.add_argument("--json", type=Path, help="write the numbers to this file")
+    a = ap.parse_args()
+    res: dict = {"updates": bench_updates(a.duration, a.repeat, a.position_std)}
+    print(f"EKF work per measurement (prediction to its stamp + update), best of {a.repeat}, "
+          f"{a.duration:.0f} s of the Paper C closed loop:")
+    print(f"{'sensor':<14}{'count':>7}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'cpu p50':>9}{'cpu p99':>9}")
+    for k, s in res["updates"].items():
+        if k == "tick_answer":
+            continue
+        print(f"{k:<14}{s['count']:>7}{s['p50_ms']:>9.4f}{s['p99_ms']:>9.4f}{s['max_ms']:>9.4f}"
+              f"{s['cpu_p50_ms']:>9.4f}{s['cpu_p99_ms']:>9.4f}")
+    t = res["updates"]["tick_answer"]
+    print(f"{'tick answer':<14}{t['count']:>7}{t['p50_ms']:>9.4f}{t['p99_ms']:>9.4f}{t['max_ms']:>9.4f}")
+    verdict = "met" if res["updates"]["all"]["p99_ms"] <= 0.5 else "MISSED"
+    print(f"target p99 <= 0.5 ms per measurement: {verdict}")
+    if a.closed_loop:
+        rows = closed_loop_table(a.position_std)
+        res["closed_loop"] = rows
+        print(f"\nPaper C circle, 1200 s, pose sensor std {a.position_std} m (RMS after the first 10 s; settling "
+              "= |beta error| <= band for 2 s):")
+        print(f"{'run':<36}{'RMS e_d':>9}{'beta RMS':>9}{'alpha RMS':>10}{'settle.02':>10}{'settle.01':>10}"
+              f"{'2s beta':>8}{'2s alpha':>9}{'NEES':>6}{'sd_b max':>9}{'gated':>6}{'resync':>7}{'finite':>7}")
+        for r in rows:
+            print(f"{r['run']:<36}{r['rms_ed_m']:>9.4f}{r['rms_beta_rad']:>9.4f}{r['rms_alpha_rad']:>10.4f}"
+                  f"{r['settle_max_s_band02']:>10.1f}{r['settle_max_s_band01']:>10.1f}"
+                  f"{r['within_2sigma_beta']:>8.3f}{r['within_2sigma_alpha']:>9.3f}{r['nees_beta_alpha_mean']:>6.2f}"
+                  f"{r['max_std_beta_600_620']:>9.4f}{r['gated']:>6}{r['resyncs']:>7}{str(r['finite']):>7}")
+        base = {r["run"]: r["rms_ed_m"] for r in rows}
+        ratio = base["estimated"] / base["estimated pose, true slip"]
+        print(f"RMS e_d, estimated slip / true slip (both on the estimated pose): {ratio:.2f}x; "
+              f"estimated / all-truth: {base['estimated'] / base['truth']:.1f}x")
+    if a.json:
+        a.json.write_text(json.dumps(res, indent=2))
+
+
+if __name__ == "__main__":
+    main()
