@@ -17,7 +17,6 @@ A bag whose recorder was killed is analysed up to its last complete chunk (noted
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -86,15 +85,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except KeyboardInterrupt:
-        sys.exit(130)
-    except SystemExit:
-        raise
-    except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless debugging
-        if os.environ.get("ARTVEH_DEBUG"):
-            raise
-        msg = " ".join(str(exc).splitlines()) or type(exc).__name__
-        print(f"error: {type(exc).__name__}: {msg}", file=sys.stderr)
-        sys.exit(EXIT_FAILURE)
+    artveh_env.run_main(main, EXIT_FAILURE)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -69,3 +69,20 @@ def enter(bootstrap: bool = True) -> None:
             fail("scripts/bootstrap failed (see above)", rc)
     env = workspace_env()
     os.execve(str(VENV_PYTHON), [str(VENV_PYTHON), os.path.abspath(sys.argv[0]), *sys.argv[1:]], env)
+
+
+def run_main(main: Callable[[], int], failure_code: int = 1) -> None:
+    """Run a command's ``main()`` and exit with its code: Ctrl-C is 130, any unexpected error
+    one line on stderr and ``failure_code``, never a traceback (``ARTVEH_DEBUG=1`` shows it)."""
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        sys.exit(130)
+    except SystemExit:
+        raise
+    except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless debugging
+        if os.environ.get("ARTVEH_DEBUG"):
+            raise
+        msg = " ".join(str(exc).splitlines()) or type(exc).__name__
+        print(f"error: {type(exc).__name__}: {msg}", file=sys.stderr)
+        sys.exit(failure_code)

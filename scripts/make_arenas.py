@@ -16,7 +16,6 @@ stderr, no traceback); 1 an unexpected failure (one line; ARTVEH_DEBUG=1 shows t
 
 import argparse
 import dataclasses
-import os
 import sys
 from pathlib import Path
 
@@ -95,15 +94,4 @@ def _integer(parser: argparse.ArgumentParser, name: str, text: str, lowest: int)
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except KeyboardInterrupt:
-        sys.exit(130)
-    except SystemExit:
-        raise
-    except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless debugging
-        if os.environ.get("ARTVEH_DEBUG"):
-            raise
-        msg = " ".join(str(exc).splitlines()) or type(exc).__name__
-        print(f"error: {type(exc).__name__}: {msg}", file=sys.stderr)
-        sys.exit(EXIT_FAILURE)
+    artveh_env.run_main(main, EXIT_FAILURE)
