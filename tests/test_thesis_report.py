@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "ros_ws" / "src" / "artveh_sim" / "test"))
 
 import artveh_bringup.report as tr  # noqa: E402
-from artveh_model.metrics import positioning_error_ratio  # noqa: E402
+from artveh_model.metrics import positioning_error_ratio, positioning_error_ratio_eq21  # noqa: E402
 
 from conftest_bag import circle_trajectory, write_run_bag  # noqa: E402
 
@@ -30,7 +30,7 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 def _per_by_hand(gamma, beta, alpha, lf, lr):
-    """Eq 21 written out again, term by term (independent of the model library)."""
+    """Eq 21 as printed written out again, term by term (independent of the model library)."""
     num = math.sin(gamma) * (lr * math.cos(alpha) + lf * math.cos(gamma - alpha))
     den = math.sin(gamma + beta - alpha) * (lr + lf * math.cos(gamma))
     return 1.0 - num / den
@@ -42,72 +42,98 @@ def test_fig8_grid_is_table1():
     assert [p["gamma"] for p in d.params] == [1.047] * 4
     assert [p["alpha"] for p in d.params] == [0.087, 0.174, 0.349, 0.523]
     assert all(p["alpha"] == p["beta"] for p in d.params)
-    assert d.per.shape == (4, 9, 9)
-    assert np.isnan(d.per[:, 0, 0]).all()  # Lf = Lr = 0: undefined
-    assert np.isfinite(d.per[:, 1:, :]).all() and np.isfinite(d.per[:, :, 1:]).all()
+    assert d.per.shape == (4, 9, 9) and d.eq21.shape == (4, 9, 9)
+    for arr in (d.per, d.eq21):
+        assert np.isnan(arr[:, 0, 0]).all()  # Lf = Lr = 0: undefined
+        assert np.isfinite(arr[:, 1:, :]).all() and np.isfinite(arr[:, :, 1:]).all()
 
 
 def test_fig8_hand_values():
     d = tr.per_fig8_data(n=9)  # lengths 0, 0.1, ..., 0.8; per[k, i (Lr), j (Lf)]
+    # Eq 21 as printed:
     # alpha = beta = 0.523, Lf = 0.8, Lr = 0: PER = 1 - cos(gamma - alpha)/cos(gamma)
     #   = 1 - cos(0.524)/cos(1.047) = 1 - 0.865825/0.500171 = -0.731057
-    assert d.per[3, 0, 8] == pytest.approx(-0.731057, abs=2e-6)
+    assert d.eq21[3, 0, 8] == pytest.approx(-0.731057, abs=2e-6)
     # Lf = 0, any Lr: PER = 1 - cos(alpha) = 1 - cos(0.523) = 0.133675
-    assert d.per[3, 5, 0] == pytest.approx(0.133675, abs=2e-6)
+    assert d.eq21[3, 5, 0] == pytest.approx(0.133675, abs=2e-6)
     # alpha = beta = 0.087, Lf = Lr = 0.8:
     #   1 - (0.8 cos 0.087 + 0.8 cos 0.96) / (0.8 + 0.8 cos 1.047)
     #   = 1 - (0.796974 + 0.458816) / 1.200137 = -0.046373
-    assert d.per[0, 8, 8] == pytest.approx(-0.046373, abs=2e-6)
+    assert d.eq21[0, 8, 8] == pytest.approx(-0.046373, abs=2e-6)
     for k, p in enumerate(d.params):
         for i, j in [(2, 3), (8, 1), (4, 4)]:
             want = _per_by_hand(p["gamma"], p["beta"], p["alpha"], d.lengths[j], d.lengths[i])
-            assert d.per[k, i, j] == pytest.approx(want, rel=1e-12)
+            assert d.eq21[k, i, j] == pytest.approx(want, rel=1e-12)
+    # Eq 20 (the library's PER), the same points: 1 - (den / num) with the terms above:
+    #   Lf = 0.8, Lr = 0, slip 0.523: 1 - 0.500171/0.865825 = 0.422318
+    assert d.per[3, 0, 8] == pytest.approx(0.422318, abs=2e-6)
+    #   Lf = 0: 1 - 1/cos(0.523) = 1 - 1/0.866325 = -0.154302
+    assert d.per[3, 5, 0] == pytest.approx(-0.154302, abs=2e-6)
+    #   Lf = Lr = 0.8, slip 0.087: 1 - 1.200137/1.255790 = 0.044317
+    assert d.per[0, 8, 8] == pytest.approx(0.044317, abs=2e-6)
 
 
 def test_fig9_grid_is_table2_and_hand_values():
     d = tr.per_fig9_data(n=9)
     assert [p["gamma"] for p in d.params] == [0.147, 0.349, 0.523, 1.047]
     assert all(p["alpha"] == p["beta"] == 0.087 for p in d.params)
+    # Eq 21 as printed:
     # gamma = 0.147, Lf = 0.8, Lr = 0: 1 - cos(0.06)/cos(0.147) = 1 - 0.998201/0.989215 = -0.009084
-    assert d.per[0, 0, 8] == pytest.approx(-0.009084, abs=2e-5)
+    assert d.eq21[0, 0, 8] == pytest.approx(-0.009084, abs=2e-5)
     # gamma = 1.047, Lf = 0.6 (j = 6), Lr = 0.8 (i = 8):
     #   1 - (0.8 cos 0.087 + 0.6 cos 0.96) / (0.8 + 0.6 cos 1.047)
     #   = 1 - (0.796974 + 0.344112) / 1.100103 = -0.037254
-    assert d.per[3, 8, 6] == pytest.approx(-0.037254, abs=2e-6)
+    assert d.eq21[3, 8, 6] == pytest.approx(-0.037254, abs=2e-6)
+    # Eq 20, the same points: 1 - 0.989215/0.998201 = 0.009002; 1 - 1.100103/1.141086 = 0.035916
+    assert d.per[0, 0, 8] == pytest.approx(0.009002, abs=2e-5)
+    assert d.per[3, 8, 6] == pytest.approx(0.035916, abs=2e-6)
 
 
 def test_fig10_curves_and_hand_values():
     d = tr.per_fig10_data()
     assert d.gamma[0] == 0.0 and d.gamma[-1] == pytest.approx(math.pi / 3)
     assert d.slip_deg == [1.0, 2.0, 3.0, 4.0] and (d.lf, d.lr) == (0.6, 0.8)
+    # Eq 21 as printed:
     # gamma = 0: 1 - cos(alpha); 4 deg: 1 - cos(0.0698132) = 0.002436
-    assert d.per[3, 0] == pytest.approx(0.002436, abs=1e-6)
+    assert d.eq21[3, 0] == pytest.approx(0.002436, abs=1e-6)
     # gamma = pi/3, 4 deg: 1 - (0.8 cos 0.069813 + 0.6 cos 0.977384) / (0.8 + 0.6 * 0.5)
     #   = 1 - (0.798051 + 0.335516) / 1.1 = -0.030515
-    assert d.per[3, -1] == pytest.approx(-0.030515, abs=2e-6)
+    assert d.eq21[3, -1] == pytest.approx(-0.030515, abs=2e-6)
     # 1 deg at pi/3: 1 - (0.8 cos 0.017453 + 0.6 cos 1.029744) / 1.1 = -0.008092
-    assert d.per[0, -1] == pytest.approx(-0.008092, abs=2e-6)
+    assert d.eq21[0, -1] == pytest.approx(-0.008092, abs=2e-6)
+    # Eq 20: gamma = 0, 4 deg: 1 - 1/cos(0.0698132) = -0.002442;
+    #   gamma = pi/3, 4 deg: 1 - 1.1/1.133567 = 0.029612; 1 deg: 1 - 1.1/(1.1 + 0.008092 * 1.1) = 0.008027
+    assert d.per[3, 0] == pytest.approx(-0.002442, abs=1e-6)
+    assert d.per[3, -1] == pytest.approx(0.029612, abs=2e-6)
+    assert d.per[0, -1] == pytest.approx(0.008027, abs=2e-6)
 
 
 def test_reciprocal_is_the_turning_rate_ratio():
     g, b, a, lf, lr = 0.8, 0.05, 0.03, 0.6, 0.8
     rate_noslip = math.sin(g) / (lf * math.cos(g) + lr)
     rate_slip = math.sin(g + b - a) / (lf * math.cos(g - a) + lr * math.cos(a))
-    per21 = positioning_error_ratio(g, b, a, lf, lr)
+    per21 = positioning_error_ratio_eq21(g, b, a, lf, lr)
     assert per21 == pytest.approx(1 - rate_noslip / rate_slip, rel=1e-12)  # eq 21 as printed
     assert tr.per_reciprocal(per21) == pytest.approx(1 - rate_slip / rate_noslip, rel=1e-12)
     assert np.allclose(tr.per_reciprocal(np.array([per21, 0.0])), [1 - rate_slip / rate_noslip, 0.0])
+    per20 = positioning_error_ratio(g, b, a, lf, lr)  # eq 20, the library's default
+    assert per20 == pytest.approx(1 - rate_slip / rate_noslip, rel=1e-12)
+    assert tr.per_reciprocal(per20) == pytest.approx(per21, rel=1e-12)  # the map is its own inverse
 
 
 def test_per_verdicts_on_the_thesis_values():
     v8 = tr.verdict_per("fig8", tr.per_fig8_data())
-    # eq 21 as printed leaves the thesis' range; the reciprocal form lies in it and rises with Lf.
-    assert v8.agree is False
-    assert v8.numbers["inside_eq21"] is False and v8.numbers["inside_reciprocal"] is True
-    assert v8.numbers["trend_eq21"] is False and v8.numbers["trend_reciprocal"] is True
-    assert "reciprocal form does" in v8.sentence and "-0.73" in v8.sentence
+    # eq 21 as printed leaves the thesis' range; eq 20 (the verdict's PER) lies in it and rises with Lf.
+    assert v8.agree is True
+    assert v8.numbers["inside_eq21"] is False and v8.numbers["inside_eq20"] is True
+    assert v8.numbers["trend_eq21"] is False and v8.numbers["trend_eq20"] is True
+    assert "eq 21 as printed would not agree" in v8.sentence and "-0.73" in v8.sentence and "0.42" in v8.sentence
     v10 = tr.verdict_per("fig10", tr.per_fig10_data())
-    assert v10.agree is False and v10.numbers["inside_reciprocal"] is True
+    assert v10.agree is True and v10.numbers["inside_eq20"] is True and v10.numbers["inside_eq21"] is False
+    # judged on eq 21 as printed (the library's PER before eq 20 became the default), it flips
+    d10 = tr.per_fig10_data()
+    v21 = tr.verdict_per("fig10", tr.PerCurves(d10.gamma, d10.slip_deg, d10.lf, d10.lr, d10.eq21))
+    assert v21.agree is False and "eq 20 does not reproduce the figure's values (eq 21 as printed does)" in v21.sentence
 
 
 def test_per_verdict_flips_with_the_numbers():

@@ -89,14 +89,17 @@ def test_per_table_rows_are_the_surfaces_numbers():
     rows = per_table_rows(f8, f9, f10)
     assert len(rows) == 12 and [r[0] for r in rows] == ["Fig 8"] * 4 + ["Fig 9"] * 4 + ["Fig 10"] * 4
     assert rows[0][1] == "gamma = 1.047, alpha = beta = 0.087"
-    assert rows[0][4] == cell(-0.046373) == "-0.04637"  # eq 21 at Lf = Lr = 0.8 m (hand value, tests/)
+    # eq 20 at Lf = Lr = 0.8 m: 1 - 1.200137/1.255790 = 0.044317 (hand value, tests/); eq 21: -0.046373
+    assert rows[0][4] == cell(0.044317) == "0.04432"
+    assert cell(f8.eq21[0, -1, -1]) == cell(-0.046373) == "-0.04637"
     lo, hi = value_range(f8.per[0])
-    assert rows[0][2] == f"{lo:.4f} .. {hi:.4f}"
-    assert rows[11][4] == f"{cell(f10.per[3, -1])} (gamma = pi/3)" and rows[11][4].startswith("-0.0305")
+    lo21, hi21 = value_range(f8.eq21[0])
+    assert rows[0][2] == f"{lo:.4f} .. {hi:.4f}" and rows[0][3] == f"{lo21:.4f} .. {hi21:.4f}"
+    assert rows[11][4] == f"{cell(f10.per[3, -1])} (gamma = pi/3)" and rows[11][4].startswith("0.0296")
     d = per_derived(f8, f9, f10)
     assert len(d["fig10"]["gamma"]) == 22 and d["fig10"]["gamma"][1] == pytest.approx(f10.gamma[5])
-    assert d["fig8"]["range_eq21"][0] == (lo, hi)
-    assert d["fig10"]["per_reciprocal"][3][-1] == pytest.approx(1 - 1 / (1 - f10.per[3, ::5][-1]))
+    assert d["fig8"]["range_eq20"][0] == (lo, hi) and d["fig8"]["range_eq21"][0] == (lo21, hi21)
+    assert d["fig10"]["per_eq21"][3][-1] == pytest.approx(1 - 1 / (1 - f10.per[3, ::5][-1]))
     assert set(THESIS_PER_RANGE) == {"fig8", "fig9", "fig10"}
 
 

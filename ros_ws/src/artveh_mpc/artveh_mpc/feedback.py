@@ -36,6 +36,15 @@ that state from the converter's numbers needs two decisions, both documented her
 Both use the *measured* slip (``/vehicle/slip``; the thesis assumes slip measured or
 estimated), exactly the signal that already drives the mode selector. ``slip_compensation
 = False`` reproduces the thesis literally (raw converter errors, ``ec_hat = e_c``).
+
+3. **Paper B's own change of variable** (``curvature_variable="paper_b"``; default
+   ``"steady"`` is all of the above). Paper B shifts the thesis' e_c by
+   ``l1 (1 + beta - 2 alpha) gamma_dot / (v (l1 + l2)^2)`` (its eq 19,
+   :func:`artveh_model.error_dynamics.curvature_shift`), not by Paper C's
+   ``l2 gamma_dot / (v (l1 + l2))``. So the gamma_dot part of theta1'/v is put back first
+   (eq 2.18 with the applied gamma_dot, the same slip as the steady part) and Paper B's shift
+   taken off: ``ec_hat = e_c + theta1'(gamma, gamma_dot)/v - kappa_0(gamma) - shift_B``.
+   It needs the applied articulation rate and the speed (v > 0; otherwise the state is NaN).
 """
 from __future__ import annotations
 
@@ -44,10 +53,18 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from artveh_model.error_dynamics import curvature_shift
 from artveh_model.geometry import steady_curvature
+from artveh_model.kinematics import derivative_slip
 from artveh_model.params import VehicleParams
 
-__all__ = ["model_state"]
+from .errors import MpcConfigError
+
+__all__ = ["CURVATURE_VARIABLES", "model_state"]
+
+#: ``model_state``'s forms of the third state: the steady-turn error (today's, Paper C's
+#: ec_hat to first order) or Paper B's eq 19.
+CURVATURE_VARIABLES = ("steady", "paper_b")
 
 
 def model_state(
@@ -59,10 +76,16 @@ def model_state(
     alpha: float,
     p: VehicleParams,
     slip_compensation: bool = True,
+    *,
+    curvature_variable: str = "steady",
+    gamma_dot: float = 0.0,
+    v: float = math.nan,
+    model_slip: tuple[float, float] | None = None,
 ) -> NDArray[np.float64]:
     """The MPC state ``[e_d, e_h, ec_hat, gamma]`` from the converter's errors.
 
-    Non-finite inputs give a non-finite output (the MPC rejects it; nothing is raised).
+    Non-finite inputs give a non-finite output (the MPC rejects it; nothing is raised);
+    so does ``curvature_variable="paper_b"`` with a non-finite ``gamma_dot`` or ``v <= 0``.
 
     Args:
         e_d: Lateral displacement [m] (> 0: P1 left of the path).
@@ -74,6 +97,11 @@ def model_state(
         p: Vehicle parameters.
         slip_compensation: Course heading error and slip steady-turn curvature (module
             docstring); False: the converter's errors as they are.
+        curvature_variable: ``"steady"`` (default) or ``"paper_b"`` (module docstring, 3).
+        gamma_dot: Applied articulation rate [rad/s] (``"paper_b"`` only).
+        v: Measured speed [m/s] (``"paper_b"`` only).
+        model_slip: ``(beta, alpha)`` [rad] in Paper B's shift, e.g. the active controller's
+            nominal slip; None: the measured slip (``"paper_b"`` only).
 
     Returns:
         ``[e_d (m), e_h (rad), ec_hat (1/m), gamma (rad)]``.
@@ -81,9 +109,19 @@ def model_state(
     vals = (e_d, e_h, e_c, gamma, beta, alpha)
     if not all(math.isfinite(float(z)) for z in vals):
         return np.full(4, math.nan)
+    if curvature_variable not in CURVATURE_VARIABLES:
+        raise MpcConfigError(f"curvature_variable must be one of {CURVATURE_VARIABLES}, got {curvature_variable!r}")
     if slip_compensation:
         eh = e_h + beta
         ec = e_c + steady_curvature(gamma, p, beta, alpha) - steady_curvature(gamma, p)
     else:
         eh, ec = e_h, e_c
+    if curvature_variable == "paper_b":
+        if not (math.isfinite(float(gamma_dot)) and math.isfinite(float(v)) and v > 0.0):
+            return np.full(4, math.nan)
+        b_slip, a_slip = (beta, alpha) if slip_compensation else (0.0, 0.0)
+        rate = float(derivative_slip([0.0, 0.0, 0.0, gamma], [v, gamma_dot], p, b_slip, a_slip)[2])
+        shift_b, shift_a = (beta, alpha) if model_slip is None else model_slip
+        ec = (ec + rate / v - steady_curvature(gamma, p, b_slip, a_slip)
+              - curvature_shift(gamma_dot, v, shift_b, shift_a, p, "paper_b"))
     return np.array([e_d, eh, ec, gamma], dtype=np.float64)

@@ -22,7 +22,7 @@ from artveh_model.stamps import NS_PER_S
 
 from .criteria import THESIS_PER_RANGE, TRACK_ED_RMS_M
 from .navigation import SweepPoint
-from .per import PerCurves, PerSurfaces, per_reciprocal, value_range
+from .per import PerCurves, PerSurfaces, value_range
 from .records import RunRecord, controller_label, controller_of
 
 __all__ = [
@@ -98,13 +98,12 @@ def fig_slip_rmse(curve: str, series: Mapping[float, dict[str, NDArray[np.float6
 
 
 def fig_per_surfaces(data: PerSurfaces, fig_no: int, vary: str) -> Figure:
-    """Paper A Figs 8-9: PER over (Lf, Lr), eq 21 as printed (top) and reciprocal (bottom)."""
+    """Paper A Figs 8-9: PER over (Lf, Lr), eq 20 (top) and eq 21 as printed (bottom)."""
     k = len(data.params)
     fig = _figure(3.3 * k + 1.2, 6.8)
     axs = fig.subplots(2, k, sharex=True, sharey=True, squeeze=False)
     L = data.lengths
-    rows = [("eq 21 as printed: 1 - theta'/theta_s'", data.per),
-            ("reciprocal: 1 - theta_s'/theta'", per_reciprocal(data.per))]
+    rows = [("eq 20: 1 - theta_s'/theta'", data.per), ("eq 21 as printed: 1 - theta'/theta_s'", data.eq21)]
     for i, (title, arr) in enumerate(rows):
         lo, hi = value_range(arr)
         levels = MaxNLocator(nbins=16).tick_values(lo, hi) if hi > lo else np.linspace(lo - 1e-6, hi + 1e-6, 3)
@@ -126,18 +125,18 @@ def fig_per_surfaces(data: PerSurfaces, fig_no: int, vary: str) -> Figure:
         assert cs is not None  # one surface per parameter set, at least one
         fig.colorbar(cs, ax=list(axs[i, :]), label=f"PER [-] ({title.split(': ')[1]})", shrink=0.9)
     fixed = ("gamma = 1.047 rad" if vary == "slip" else "alpha = beta = 0.087 rad")
-    fig.suptitle(f"Paper A Fig {fig_no}: PER over the body lengths, {fixed} "
-                 f"(thesis' plotted range {THESIS_PER_RANGE[f'fig{fig_no}'][0]:g}..{THESIS_PER_RANGE[f'fig{fig_no}'][1]:g})")
+    lo, hi = THESIS_PER_RANGE[f"fig{fig_no}"]
+    fig.suptitle(f"Paper A Fig {fig_no}: PER over the body lengths, {fixed} (thesis' plotted range {lo:g}..{hi:g})")
     return fig
 
 
 def fig_per_curves(data: PerCurves) -> Figure:
-    """Paper A Fig 10: PER over gamma per slip angle, eq 21 (left) and reciprocal (right)."""
+    """Paper A Fig 10: PER over gamma per slip angle, eq 20 (left) and eq 21 as printed (right)."""
     fig = _figure(11, 4.8)
     axs = fig.subplots(1, 2, sharey=True)
     lo, hi = THESIS_PER_RANGE["fig10"]
-    for ax, title, arr in ((axs[0], "eq 21 as printed: 1 - theta'/theta_s'", data.per),
-                           (axs[1], "reciprocal: 1 - theta_s'/theta'", per_reciprocal(data.per))):
+    for ax, title, arr in ((axs[0], "eq 20: 1 - theta_s'/theta'", data.per),
+                           (axs[1], "eq 21 as printed: 1 - theta'/theta_s'", data.eq21)):
         for s, row in zip(data.slip_deg, arr):
             ax.plot(data.gamma, row, lw=1.6, label=f"slip alpha = beta = {s:g} deg")
         ax.axhspan(lo, hi, color="0.85", alpha=0.5, label=f"thesis Fig 10 value range {lo:g}..{hi:g}")

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from .criteria import REVERSAL_HYSTERESIS_RAD, SWEEP_MIN_GROWTH
-from .records import RunRecord
 from .formatting import and_list, fmt_num
+from .records import RunRecord
 from .verdicts import Verdict, strictly_increasing
 
 __all__ = [
@@ -121,7 +121,8 @@ def verdict_dmin_sweep(points: Sequence[SweepPoint]) -> Verdict:
     longer = strictly_increasing(lengths, SWEEP_MIN_GROWTH)
     wavier = strictly_increasing(turns, SWEEP_MIN_GROWTH)
     agree = longer and wavier and not missed
-    nums = and_list([f"d_min = {p[0]:g} m: {fmt_num(p[1], 3, 'm')}, turning {fmt_num(p[2], 3, 'rad')}" for p in reached])
+    nums = and_list([f"d_min = {p[0]:g} m: {fmt_num(p[1], 3, 'm')}, turning {fmt_num(p[2], 3, 'rad')}"
+                     for p in reached])
     where = []
     if not longer:
         where.append("the path does not get longer with every increase of d_min")

@@ -18,8 +18,8 @@ from numpy.typing import NDArray
 from artveh_model.stamps import NS_PER_S
 
 from .criteria import SIGNIFICANT_WIDTHS
-from .records import RunRecord
 from .formatting import and_list, fmt_num
+from .records import RunRecord
 from .verdicts import Verdict, strictly_increasing
 
 __all__ = [

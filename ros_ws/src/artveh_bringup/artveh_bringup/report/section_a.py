@@ -69,25 +69,27 @@ def write_paper_a(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
 def write_per(w: ReportWriter) -> None:
     """The PER subsection: Figs 8-10 from the model, the ranges table and the three verdicts."""
     w.doc.h(3, "Positioning error ratio (Tables 1-2, Figs 8-10), from the model")
-    w.doc.p("Computed from artveh_model.metrics.positioning_error_ratio, which is Paper A eq 21 as printed: "
-            "PER = 1 - sin(gamma)(Lr cos(alpha) + Lf cos(gamma - alpha)) / (sin(gamma + beta - alpha)"
-            "(Lr + Lf cos(gamma))) = 1 - R_s/R = 1 - theta'/theta_s'. The thesis' eq 20 (and the project's "
-            "thesis reference) gloss PER as 1 - theta_s'/theta', which is the reciprocal ratio, not eq 21; "
-            "we show both (the second as 1 - 1/(1 - PER_21)) and compare each with the value range of the "
-            "thesis' figure.")
+    w.doc.p("Computed from artveh_model.metrics.positioning_error_ratio, which is Paper A eq 20: "
+            "PER = 1 - theta_s'/theta' (slip over no-slip steady turning rate, same gamma and v) "
+            "= 1 - sin(gamma + beta - alpha)(Lr + Lf cos(gamma)) / (sin(gamma)(Lr cos(alpha) + "
+            "Lf cos(gamma - alpha))). Eq 21 as printed, 1 - sin(gamma)(Lr cos(alpha) + Lf cos(gamma - alpha)) / "
+            "(sin(gamma + beta - alpha)(Lr + Lf cos(gamma))) = 1 - theta'/theta_s', is the reciprocal ratio, "
+            "not eq 20: a misprint (the paper says it follows from eqs 8 and 18, which give eq 20). The "
+            "verdicts judge eq 20; eq 21 as printed (artveh_model.metrics.positioning_error_ratio_eq21) is "
+            "shown beside it and compared with the thesis' value ranges in the same way.")
     f8, f9, f10 = per_fig8_data(), per_fig9_data(), per_fig10_data()
     w.safe_figure(lambda: fig_per_surfaces(f8, 8, "slip"), "paper_a_per_fig8",
                   "Paper A Fig 8 (Table 1): PER over the front and rear lengths Lf, Lr in 0..0.8 m at "
-                  "gamma = 1.047 rad for alpha = beta = 0.087, 0.174, 0.349, 0.523 rad; top eq 21 as printed, "
-                  "bottom the reciprocal form (undefined at Lf = Lr = 0).")
+                  "gamma = 1.047 rad for alpha = beta = 0.087, 0.174, 0.349, 0.523 rad; top eq 20, "
+                  "bottom eq 21 as printed (undefined at Lf = Lr = 0).")
     w.safe_figure(lambda: fig_per_surfaces(f9, 9, "gamma"), "paper_a_per_fig9",
                   "Paper A Fig 9 (Table 2): PER over Lf, Lr in 0..0.8 m at alpha = beta = 0.087 rad for "
-                  "gamma = 0.147, 0.349, 0.523, 1.047 rad; top eq 21 as printed, bottom the reciprocal form.")
+                  "gamma = 0.147, 0.349, 0.523, 1.047 rad; top eq 20, bottom eq 21 as printed.")
     w.safe_figure(lambda: fig_per_curves(f10), "paper_a_per_fig10",
                   "Paper A Fig 10: PER over the articulation angle 0..pi/3 rad at Lf = 0.6 m, Lr = 0.8 m for "
-                  "slip alpha = beta = 1, 2, 3, 4 deg; left eq 21 as printed, right the reciprocal form; grey "
+                  "slip alpha = beta = 1, 2, 3, 4 deg; left eq 20, right eq 21 as printed; grey "
                   "band: the value range of the thesis' figure.")
-    w.doc.table(["figure", "parameters [rad, m]", "PER eq 21 range", "reciprocal range",
-                 "eq 21 at Lf = Lr = 0.8 m"], per_table_rows(f8, f9, f10))
+    w.doc.table(["figure", "parameters [rad, m]", "PER eq 20 range", "eq 21 as printed range",
+                 "eq 20 at Lf = Lr = 0.8 m"], per_table_rows(f8, f9, f10))
     w.add_verdicts([verdict_per("fig8", f8), verdict_per("fig9", f9), verdict_per("fig10", f10)])
     w.extra["per"] = per_derived(f8, f9, f10)

@@ -46,7 +46,7 @@ COMMON_ROWS: list[Row] = [
 ]
 TRACK_ROWS: list[Row] = [
     ("controller", lambda r: controller_label(r)),
-    ("MPC state formed with the measured slip", lambda r: getattr(r.run.scenario.controller, "slip_compensation", None)),
+    ("MPC state formed with the measured slip", lambda r: r.run.scenario.controller.slip_compensation),
     ("RMS e_d [m]", metric("ed_rms_m")),
     ("max |e_d| [m]", metric("ed_max_m")),
     ("RMS e_h [rad]", metric("eh_rms_rad")),

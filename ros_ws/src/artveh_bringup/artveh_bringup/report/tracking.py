@@ -4,8 +4,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from .criteria import BETTER_RATIO, TRACK_ED_RMS_M, UNSTABLE_ED_M
-from .records import RunRecord, controller_of
 from .formatting import fmt_num
+from .records import RunRecord, controller_of
 from .verdicts import Verdict
 
 __all__ = ["ended_early", "split_by_controller", "verdict_switching"]
