@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'artveh_bringup'
@@ -9,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/artveh_bringup']),
         ('share/artveh_bringup', ['package.xml']),
+        ('share/artveh_bringup/sweeps', glob('sweeps/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -21,6 +24,7 @@ setup(
         'console_scripts': [
             'run_scenario = artveh_bringup.run_cli:main',
             'reproduce_thesis = artveh_bringup.reproduce_cli:main',
+            'sweep = artveh_bringup.sweep:main',
         ],
     },
 )

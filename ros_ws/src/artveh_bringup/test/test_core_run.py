@@ -1,0 +1,106 @@
+"""The core engine (:mod:`artveh_bringup.core_run`) against the graph, and on its own.
+
+The graph is deterministic in lockstep and the core engine hands every core the same inputs
+(the same float32 scan fields, theta through the odometry quaternion, the same noise
+generator), so the agreement asked for is exact: every series the metrics read is equal bit
+for bit, and so is every metric except the measured solve times (wall and CPU time of the
+solver, different in every run, graph or core) and the bookkeeping (bag path, message
+counts of topics only the graph publishes).
+"""
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from artveh_bringup.core_run import core_metrics, core_run_data, run_core
+from artveh_model.scenario import load_scenario, parse_scenario
+from artveh_sim.analysis.metrics import RunMetrics, compute_metrics
+from artveh_sim.analysis.run_data import load_run
+
+ROOT = Path(__file__).resolve().parents[4]
+SCENARIOS = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios"
+
+#: Metrics that are measurements of the machine, not of the run.
+MEASURED = {f"solve_{w}_{s}_ms" for w in ("time", "cpu") for s in ("p50", "p99", "max")}
+#: Bookkeeping: where the run came from, and topics only the graph publishes.
+BOOKKEEPING = {"bag", "message_counts", "problems"}
+SERIES = ("odom", "joints", "slip", "cmd", "error", "mode")
+
+
+def shortened(base: str, **changes: object):
+    data = yaml.safe_load((SCENARIOS / f"{base}.yaml").read_text())
+    data.update(changes)
+    return data
+
+
+def test_deterministic_and_complete() -> None:
+    sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
+    a, b = run_core(sc), run_core(sc)
+    assert a.columns == b.columns
+    assert a.end_reason == "duration"
+    # tick 0 .. duration / Ts, every one answered, the final tick too (as in a graph's bag)
+    n = round(20.0 / sc.control_period) + 1
+    assert all(len(a.columns[k]) == n for k in SERIES)
+    assert [r[0] for r in a.columns["cmd"]] == [r[0] for r in a.columns["odom"]]
+
+
+def test_metrics_schema_is_the_analysis_one() -> None:
+    sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
+    m, run = core_metrics(sc)
+    assert isinstance(m, RunMetrics)
+    assert m.kind == "tracking" and m.samples == len(run.columns["odom"])
+    assert m.duration_s == pytest.approx(20.0)
+    assert m.ed_rms_m is not None and m.mode_switches is not None and m.solves == m.samples
+
+
+def test_navigation_ends_at_the_goal() -> None:
+    sc = load_scenario(SCENARIOS / "paper_d_fig7a.yaml")
+    m, run = core_metrics(sc)
+    assert run.end_reason == "goal"
+    assert m.goal_reached is True and m.collided is False
+    last = run.columns["odom"][-1]
+    assert math.hypot(last[1] - sc.goal.x, last[2] - sc.goal.y) <= sc.goal.tolerance
+
+
+def test_seed_changes_the_scan_noise_only_through_the_planner() -> None:
+    data = shortened("paper_d_fig7a", duration=30.0)
+    sc = parse_scenario(data)
+    a, b = run_core(sc, seed=1), run_core(sc, seed=2)
+    assert a.seed == 1 and b.seed == 2
+    assert a.columns["odom"] != b.columns["odom"]  # noisy scans steer the planner differently
+
+
+def _graph_run(scenario: Path, out: Path) -> Path:
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(out),
+                        "--quiet"], capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL,
+                       env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
+    assert p.returncode == 0, p.stderr[-2000:]
+    return out
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+@pytest.mark.parametrize("base, changes", [
+    ("paper_c_circle_switching", {"duration": 120.0}),
+    ("paper_d_fig7a", {}),
+])
+def test_core_equals_graph(tmp_path: Path, base: str, changes: dict) -> None:
+    path = tmp_path / f"{base}.yaml"
+    path.write_text(yaml.safe_dump(shortened(base, **changes), sort_keys=False))
+    graph = load_run(_graph_run(path, tmp_path / "bag"))
+    core = core_run_data(run_core(load_scenario(path)))
+    for name in SERIES:
+        g, c = getattr(graph, name), getattr(core, name)
+        assert np.array_equal(g.stamp_ns, c.stamp_ns), name
+        for col in g.columns:
+            assert np.array_equal(g[col], c[col]), f"{name}.{col}"
+    gm, cm = compute_metrics(graph).to_dict(), compute_metrics(core).to_dict()
+    differ = {k: (gm[k], cm[k]) for k in gm if k not in MEASURED | BOOKKEEPING and gm[k] != cm[k]}
+    assert differ == {}
