@@ -266,14 +266,30 @@ def integrate_held_rate(
         (state after ``substeps * dt``, mean applied articulation rate [rad/s]).
     """
     gmax = p.max_articulation
-    state = _state(x).astype(np.float64, copy=True)
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ModelError(f"dt must be finite and > 0, got {dt!r}")
+    s0, s1, s2, s3 = (float(v) for v in _state(x))
+    h2, h6 = 0.5 * dt, dt / 6.0
     applied = 0.0
+    # rk4_step's arithmetic on Python floats, operation for operation (the same _rates, the
+    # same order), so that results are bit for bit those of rk4_step at a fraction of its cost
     for i in range(substeps):
         t = t0 + i * dt
-        gamma = state[3]
-        rate = min(max(gamma_dot, (-gmax - gamma) / dt), (gmax - gamma) / dt)
-        beta, alpha = (0.0, 0.0) if slip is None else slip(t, state)
-        state = rk4_step(state, np.array([speed(t), rate]), p, dt, beta, alpha)
-        state[3] = min(max(state[3], -gmax), gmax)
+        rate = min(max(gamma_dot, (-gmax - s3) / dt), (gmax - s3) / dt)
+        if slip is None:
+            beta = alpha = 0.0
+        else:
+            b, a = slip(t, np.array([s0, s1, s2, s3]))
+            beta, alpha = float(b), float(a)
+        v = float(speed(t))
+        a1, b1, c1, _ = _rates(s2, s3, v, rate, p, beta, alpha)
+        a2, b2, c2, _ = _rates(s2 + h2 * c1, s3 + h2 * rate, v, rate, p, beta, alpha)
+        a3, b3, c3, _ = _rates(s2 + h2 * c2, s3 + h2 * rate, v, rate, p, beta, alpha)
+        a4, b4, c4, _ = _rates(s2 + dt * c3, s3 + dt * rate, v, rate, p, beta, alpha)
+        s0 = s0 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        s1 = s1 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+        s2 = s2 + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+        s3 = s3 + h6 * (rate + 2.0 * rate + 2.0 * rate + rate)
+        s3 = min(max(s3, -gmax), gmax)
         applied += rate
-    return state, applied / substeps
+    return np.array([s0, s1, s2, s3], dtype=np.float64), applied / substeps

@@ -226,3 +226,31 @@ def test_integrate_held_rate_matches_the_no_slip_steady_turn_and_holds_the_limit
                                      lambda t: 1.0)
     assert x[3] == P.max_articulation
     assert applied == pytest.approx(0.01 / (10 * 0.01))
+
+
+def test_integrate_held_rate_is_rk4_step_bit_for_bit():
+    """The scalar loop is rk4_step's arithmetic (same operations, same order), with slip and the limit."""
+    from artveh_model.kinematics import integrate_held_rate
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        x0 = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-3, 3), rng.uniform(-0.7, 0.7)])
+        cmd = float(rng.uniform(-2.0, 2.0))
+        v = float(rng.uniform(0.0, 3.0))
+        beta, alpha = float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1))
+
+        def slip(t, x):
+            return beta + 0.01 * t, alpha - 0.02 * x[3]
+
+        got, applied = integrate_held_rate(x0, cmd, P, 0.3, 0.01, 20, lambda t: v + 0.1 * t, slip)
+        ref = x0.copy()
+        total = 0.0
+        gmax = P.max_articulation
+        for i in range(20):
+            t = 0.3 + i * 0.01
+            rate = min(max(cmd, (-gmax - ref[3]) / 0.01), (gmax - ref[3]) / 0.01)
+            b, a = slip(t, ref)
+            ref = rk4_step(ref, np.array([v + 0.1 * t, rate]), P, 0.01, b, a)
+            ref[3] = min(max(ref[3], -gmax), gmax)
+            total += rate
+        assert np.array_equal(got, ref) and applied == total / 20
