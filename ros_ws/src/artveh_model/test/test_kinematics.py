@@ -239,10 +239,13 @@ def test_integrate_held_rate_is_rk4_step_bit_for_bit():
         v = float(rng.uniform(0.0, 3.0))
         beta, alpha = float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.1, 0.1))
 
-        def slip(t, x):
+        def slip(t, x, beta=beta, alpha=alpha):
             return beta + 0.01 * t, alpha - 0.02 * x[3]
 
-        got, applied = integrate_held_rate(x0, cmd, P, 0.3, 0.01, 20, lambda t: v + 0.1 * t, slip)
+        def speed(t, v=v):
+            return v + 0.1 * t
+
+        got, applied = integrate_held_rate(x0, cmd, P, 0.3, 0.01, 20, speed, slip)
         ref = x0.copy()
         total = 0.0
         gmax = P.max_articulation
