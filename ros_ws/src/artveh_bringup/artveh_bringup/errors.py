@@ -1,7 +1,7 @@
 """The exit codes of the command lines and the error that carries one (design.md)."""
 from __future__ import annotations
 
-__all__ = ["EXIT_OK", "EXIT_INVALID", "EXIT_NODE_FAILED", "EXIT_INTERRUPTED", "RunError"]
+__all__ = ["EXIT_OK", "EXIT_INVALID", "EXIT_NODE_FAILED", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "RunError"]
 
 #: The run completed (its summary says how it ended).
 EXIT_OK = 0
@@ -11,6 +11,8 @@ EXIT_INVALID = 2
 EXIT_NODE_FAILED = 3
 #: Interrupted by the user (SIGINT), as a shell reports it.
 EXIT_INTERRUPTED = 130
+#: Terminated (SIGTERM), as a shell reports it.
+EXIT_TERMINATED = 143
 
 
 class RunError(Exception):

@@ -27,7 +27,8 @@ class NodeSpec:
     params: dict[str, object] = field(default_factory=dict)
 
 
-def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool) -> list[NodeSpec]:
+def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
+              keep_files: Sequence[str] = ()) -> list[NodeSpec]:
     """The nodes a scenario needs, recorder first (the order they are started in).
 
     Every run has plant, range sensor, command source (the mpc node, also in open loop) and
@@ -38,10 +39,13 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool)
         scenario_file: The effective scenario file every node reads.
         out_dir: The bag directory the recorder creates.
         realtime: The plant advances on the wall clock instead of lockstep.
+        keep_files: Names in ``out_dir`` that are the run's own (the recorder's ``keep_files``).
     """
     common = {"scenario_file": str(scenario_file), "use_sim_time": True}
-    nodes = [NodeSpec("recorder", "artveh_sim", "recorder",
-                      {**common, "output_dir": str(out_dir)}),
+    recorder = {**common, "output_dir": str(out_dir)}
+    if keep_files:
+        recorder["keep_files"] = list(keep_files)
+    nodes = [NodeSpec("recorder", "artveh_sim", "recorder", recorder),
              NodeSpec("range_sensor", "artveh_sim", "range_sensor", dict(common))]
     follows = scenario.reference is not None or scenario.goal is not None
     if follows:

@@ -5,9 +5,10 @@ run has ended and how (:class:`Ending`); once everything is stopped, :func:`conc
 the ending (or the start-up error, or the user's interrupt) into the :class:`Outcome` of
 ``summary.json`` and the exit code.
 
-Outcomes: ``duration``, ``goal_reached``, ``unreachable``, ``collision`` (the run completed:
-exit 0); ``failed`` (a node died, the graph did not connect, simulation time stalled:
-exit 3); ``interrupted`` (exit 130).
+Outcomes: ``duration``, ``goal_reached``, ``unreachable``, ``stopped`` (the plant stopped the
+vehicle on the MPC's ``stop_requested``), ``collision`` (the run completed: exit 0);
+``failed`` (a node died, the graph did not connect, simulation time stalled: exit 3);
+``interrupted`` (exit 130; 143 for SIGTERM).
 """
 from __future__ import annotations
 
@@ -74,8 +75,9 @@ class Outcome:
 
 
 def ending_of_plant(end: str) -> str:
-    """The outcome of a plant that finished for ``end``: ``goal_reached``, ``unreachable`` or ``duration``."""
-    return {"goal": "goal_reached", "unreachable": "unreachable"}.get(end, "duration")
+    """The outcome of a plant that finished for ``end``: ``goal_reached``, ``unreachable``,
+    ``stopped`` (end ``stop_requested``) or ``duration``."""
+    return {"goal": "goal_reached", "unreachable": "unreachable", "stop_requested": "stopped"}.get(end, "duration")
 
 
 def check(obs: Observation, *, stop_on_collision: bool, stall_timeout: float) -> Ending | None:

@@ -3,16 +3,17 @@
     run_scenario SCENARIO [--out DIR] [--seed N] [--realtime] [--quiet]
 
 Exit codes: 0 the run completed (summary.json says how it ended), 2 invalid input (one line,
-no traceback), 3 a node failed, 130 interrupted.
+no traceback), 3 a node failed, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 from pathlib import Path
 
-from .errors import EXIT_NODE_FAILED, RunError
+from .errors import EXIT_INTERRUPTED, EXIT_NODE_FAILED, RunError
 from .runner import run
 from .scenario_files import DEFAULT_SCENARIO, available_scenarios
 
@@ -25,7 +26,8 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
         prog=prog,
         description="Run one scenario as a ROS 2 node graph and record every topic to an MCAP bag.",
         epilog="Exit codes: 0 the run completed (summary.json says how it ended), 2 invalid input, "
-               "3 a node failed, 130 interrupted. Shipped scenarios: " + ", ".join(available_scenarios()))
+               "3 a node failed, 130 interrupted, 143 terminated. Shipped scenarios: "
+               + ", ".join(available_scenarios()))
     p.add_argument("scenario", help="scenario YAML file, a shipped scenario's name, or 'default' "
                                     f"({DEFAULT_SCENARIO})")
     p.add_argument("--out", type=Path, help="bag directory to create (default runs/<name>-<time>)")
@@ -44,7 +46,14 @@ def main(argv: list[str] | None = None, *, prog: str = "run_scenario", project_r
         project_root: Default output directories go to ``<project_root>/runs`` (default: the
             current directory).
     """
-    args = parser(prog).parse_args(argv)
+    try:
+        return _main(parser(prog).parse_args(argv), project_root)
+    except KeyboardInterrupt:  # before the run started or after it ended: nothing to stop
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(args: argparse.Namespace, project_root: Path | None) -> int:
 
     def say(line: str) -> None:
         print(f"[run] {line}", file=sys.stderr, flush=True)
@@ -56,11 +65,13 @@ def main(argv: list[str] | None = None, *, prog: str = "run_scenario", project_r
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.code
-    except Exception as exc:  # noqa: BLE001 - a bug: one line here, the traceback in a file
+    except Exception as exc:  # noqa: BLE001 - a bug: one line here, the traceback in a file of its own
         import traceback
 
-        log = Path(tempfile.gettempdir()) / "artveh-run_scenario-traceback.txt"
-        log.write_text(traceback.format_exc())
+        fd, name = tempfile.mkstemp(prefix="artveh-run_scenario-", suffix="-traceback.txt")
+        log = Path(name)
+        with os.fdopen(fd, "w") as f:
+            f.write(traceback.format_exc())
         print(f"error: internal failure ({type(exc).__name__}: {exc}); traceback in {log}", file=sys.stderr)
         return EXIT_NODE_FAILED
     s = result.summary

@@ -1,17 +1,27 @@
 """One run end to end: the composition of graph, processes, monitor, outcome and summary.
 
-:func:`run` validates the input (exit 2 before anything starts), leases a domain, starts the
-graph (recorder first), waits until it is connected, starts the plant, follows progress in
-simulation time until :func:`.outcome.check` says the run has ended, stops the nodes (SIGINT,
-then SIGTERM, then SIGKILL; recorder last) and writes ``summary.json``, ``scenario.yaml`` and
-``logs/`` beside the bag.
+:func:`run` validates the input (exit 2 before anything starts: the scenario, the seed, and
+the output directory, which it creates), leases a domain, starts the graph (recorder first),
+waits until it is connected, starts the plant, follows progress in simulation time until
+:func:`.outcome.check` says the run has ended, stops the nodes (SIGINT, then SIGTERM, then
+SIGKILL; recorder last; during start-up SIGTERM first, which a node still importing dies of
+quietly) and writes ``summary.json`` beside the bag.
+
+Every exit path leaves the run's files in the output directory: ``scenario.yaml`` and
+``logs/`` are written there from the start, and ``summary.json`` is written at the start
+(outcome ``failed``: "run_scenario ended before the run did") and rewritten with the
+progress every ``PROGRESS_INTERVAL_S``, so even a SIGKILL of the orchestrator leaves a
+summary that says so; SIGTERM ends the run like Ctrl-C (outcome ``interrupted``, exit 143);
+a second Ctrl-C while the nodes are being stopped is ignored (the stop is bounded by its
+grace periods). The nodes die with the orchestrator (:mod:`.processes`) and hold its domain
+lease until the last of them has exited (:mod:`.domains`).
 """
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
+import signal
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,13 +30,18 @@ from typing import Any
 import yaml
 
 from .domains import lease_domain_id
-from .errors import EXIT_INVALID, EXIT_NODE_FAILED, RunError
+from .errors import EXIT_INVALID, EXIT_NODE_FAILED, EXIT_TERMINATED, RunError
 from .graph import NodeSpec, graph_for
 from .monitor import GraphMonitor
-from .outcome import Ending, NodeDeath, Observation, check, conclude
+from .outcome import FAILED, Ending, NodeDeath, Observation, Outcome, check, conclude
 from .processes import NodeProcesses
 from .scenario_files import resolve_scenario
 from .summary import bag_message_counts, build_summary, write_summary
+
+#: Files of the run that the output directory holds besides the bag (the recorder's ``keep_files``).
+RUN_FILES = ("scenario.yaml", "logs", "summary.json")
+#: The failure text of the summary written while the run goes on.
+UNFINISHED = "run_scenario ended before the run did (it was killed); the bag holds what was recorded"
 
 __all__ = ["RunResult", "run"]
 
@@ -53,50 +68,64 @@ class RunResult:
 
 @dataclass
 class _Prepared:
-    """A validated run: the scenario, where its files go, and its private work directory."""
+    """A validated run: the scenario and its output directory (created, with the effective scenario)."""
 
     path: Path
     scenario: Any
     out_dir: Path
-    work: Path
 
     @property
     def effective(self) -> Path:
-        return self.work / "scenario.yaml"
+        return self.out_dir / "scenario.yaml"
 
     @property
     def logs(self) -> Path:
-        return self.work / "logs"
+        return self.out_dir / "logs"
+
+
+class _Terminated(Exception):
+    """SIGTERM reached the orchestrator."""
+
+
+def _on_sigterm(_signum: int, _frame: object) -> None:
+    raise _Terminated()
+
+
+def _create_out_dir(out_dir: Path) -> None:
+    """Create the (new or empty) output directory now, so that a bad ``--out`` is exit 2 before anything starts."""
+    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
+        raise RunError(f"{out_dir}: output directory exists and is not empty", EXIT_INVALID)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "logs").mkdir()
+    except OSError as exc:
+        raise RunError(f"{out_dir}: cannot create the output directory: {exc.strerror or exc}", EXIT_INVALID) from None
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        raise RunError(f"{out_dir}: output directory is not writable", EXIT_INVALID)
 
 
 def _prepare(scenario_arg: str, out_dir: Path | None, seed: int | None, runs_root: Path) -> _Prepared:
     """Validate everything before anything starts (RunError code 2) and write the effective scenario."""
     from artveh_model.errors import ScenarioError
-    from artveh_model.scenario import load_scenario
+    from artveh_model.scenario import parse_scenario, read_scenario_data
 
     path = resolve_scenario(scenario_arg)
     try:
-        scenario = load_scenario(path)
+        data = read_scenario_data(path)
+        scenario = parse_scenario(data, str(path))
     except ScenarioError as exc:
         raise RunError(str(exc), EXIT_INVALID) from None
     if seed is not None:
-        if seed < 0:
-            raise RunError(f"--seed must be >= 0, got {seed}", EXIT_INVALID)
+        if not 0 <= seed <= 2**63 - 1:
+            raise RunError(f"--seed must be in 0..2^63-1, got {seed}", EXIT_INVALID)
         scenario = scenario.model_copy(update={"seed": seed})
     if out_dir is None:
         out_dir = runs_root / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     out_dir = Path(out_dir).resolve()
-    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
-        raise RunError(f"{out_dir}: output directory exists and is not empty", EXIT_INVALID)
-    if out_dir.exists():
-        out_dir.rmdir()  # the recorder creates it
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-
-    prepared = _Prepared(path, scenario, out_dir, Path(tempfile.mkdtemp(prefix=f"artveh-{scenario.name}-")))
-    data = yaml.safe_load(path.read_text())
+    _create_out_dir(out_dir)
+    prepared = _Prepared(path, scenario, out_dir)
     data["seed"] = scenario.seed
     prepared.effective.write_text(yaml.safe_dump(data, sort_keys=False))
-    prepared.logs.mkdir()
     return prepared
 
 
@@ -121,8 +150,8 @@ def _connect(monitor: GraphMonitor, procs: NodeProcesses, nodes: Sequence[NodeSp
 
 
 def _follow(monitor: GraphMonitor, procs: NodeProcesses, scenario: Any, stall_timeout: float,
-            run_start: float, say: Callable[[str], None]) -> Ending:
-    """Follow the run until it ends; a progress line every ``PROGRESS_INTERVAL_S``."""
+            run_start: float, say: Callable[[str], None], checkpoint: Callable[[], None]) -> Ending:
+    """Follow the run until it ends; a progress line (and a summary checkpoint) every ``PROGRESS_INTERVAL_S``."""
     last_report = 0.0
     while True:
         monitor.spin_for(0.1)
@@ -141,14 +170,7 @@ def _follow(monitor: GraphMonitor, procs: NodeProcesses, scenario: Any, stall_ti
             rtf = sim_t / max(now - run_start, 1e-9)
             say(f"t = {sim_t:7.1f} / {scenario.duration:.0f} s ({100 * sim_t / scenario.duration:3.0f}%), "
                 f"{rtf:5.1f}x real time" + (f", planner {mode}" if mode else ""))
-
-
-def _keep_files(prepared: _Prepared) -> None:
-    """Keep the run's scenario and logs beside the bag, whatever happened."""
-    prepared.out_dir.mkdir(parents=True, exist_ok=True)
-    shutil.copy(prepared.effective, prepared.out_dir / "scenario.yaml")
-    shutil.copytree(prepared.logs, prepared.out_dir / "logs", dirs_exist_ok=True)
-    shutil.rmtree(prepared.work, ignore_errors=True)
+            checkpoint()
 
 
 def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
@@ -176,48 +198,84 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
     say = progress or (lambda _line: None)
     prep = _prepare(scenario_arg, out_dir, seed, runs_root if runs_root is not None else Path.cwd() / "runs")
     scenario = prep.scenario
-
-    lease = lease_domain_id()
+    previous_term = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        lease = lease_domain_id()
+    except BaseException:
+        signal.signal(signal.SIGTERM, previous_term)
+        raise
     env = dict(os.environ, ROS_DOMAIN_ID=str(lease.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime)
-    procs = NodeProcesses(prep.logs, env)
-    monitor = GraphMonitor(lease.domain_id)
+    nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime, keep_files=RUN_FILES)
+    procs = NodeProcesses(prep.logs, env, keep_fds=[lease.fileno()], on_start=lambda name, pid: lease.record(pid, name))
+    monitor: GraphMonitor | None = None
     ending: Ending | None = None
     error: str | None = None
-    interrupted = False
+    stop_signal: str | None = None
+    connected = False
     run_start = time.monotonic()
+
+    def summary_of(outcome: Outcome, codes: dict[str, int], cpu: dict[str, float], wall: float) -> dict[str, Any]:
+        from .monitor import Progress
+
+        p = monitor.snapshot() if monitor is not None else Progress()
+        return build_summary(scenario=scenario.name, scenario_file=prep.path, seed=scenario.seed, realtime=realtime,
+                             outcome=outcome, progress=p, wall_time=wall, messages=bag_message_counts(prep.out_dir),
+                             exit_codes=codes, cpu_seconds=cpu, domain_id=lease.domain_id)
+
+    def checkpoint() -> None:
+        """The summary of a run still going on (what a killed orchestrator leaves)."""
+        write_summary(prep.out_dir, summary_of(Outcome(FAILED, UNFINISHED, EXIT_NODE_FAILED), {},
+                                               procs.cpu_seconds(), time.monotonic() - run_start))
+
     try:
+        checkpoint()
         say(f"scenario {scenario.name} ({prep.path}), seed {scenario.seed}, domain {lease.domain_id}, "
             f"{'realtime' if realtime else 'lockstep'}")
         for spec in nodes:
             procs.start(spec)
+        # The monitor's middleware threads start only now: every node was forked before them.
+        monitor = GraphMonitor(lease.domain_id)
         wall_start = run_start
         _connect(monitor, procs, nodes, connect_timeout)
+        connected = True
         say(f"graph connected in {time.monotonic() - wall_start:.1f} s; running")
         run_start = time.monotonic()
-        ending = _follow(monitor, procs, scenario, stall_timeout, run_start, say)
+        ending = _follow(monitor, procs, scenario, stall_timeout, run_start, say, checkpoint)
         monitor.spin_for(DRAIN_S)  # let the recorder take the last messages before anything stops
     except KeyboardInterrupt:
-        interrupted = True
+        stop_signal = "SIGINT"
+    except _Terminated:
+        stop_signal = "SIGTERM"
     except RunError as exc:
         if exc.code == EXIT_INVALID:  # a node's executable is not installed: nothing ran
             raise
         error = str(exc)
+    except Exception as exc:  # noqa: BLE001 - a bug: one line in the summary, the traceback in the logs
+        trace = prep.logs / "run_scenario-traceback.txt"
+        trace.write_text(traceback.format_exc())
+        error = f"internal failure ({type(exc).__name__}: {exc}); traceback in {trace}"
     finally:
-        wall_run = time.monotonic() - run_start
-        cpu = procs.cpu_seconds()
-        codes = procs.stop([n.name for n in nodes if n.name != "recorder"], grace=STOP_GRACE_S)
-        codes.update(procs.stop(["recorder"], grace=RECORDER_STOP_GRACE_S))
-        procs.close_logs()
-        p = monitor.snapshot()
-        monitor.close()
-        lease.release()
-
-    result = conclude(ending, interrupted=interrupted, error=error)
-    _keep_files(prep)
-    summary = build_summary(scenario=scenario.name, scenario_file=prep.path, seed=scenario.seed, realtime=realtime,
-                            outcome=result, progress=p, wall_time=wall_run,
-                            messages=bag_message_counts(prep.out_dir), exit_codes=codes, cpu_seconds=cpu,
-                            domain_id=lease.domain_id)
-    write_summary(prep.out_dir, summary)
+        # Stopping is bounded by its grace periods; a second Ctrl-C (or SIGTERM) does not cut it short.
+        previous_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        try:
+            wall_run = time.monotonic() - run_start
+            cpu = procs.cpu_seconds()
+            first = () if connected else (signal.SIGTERM, signal.SIGKILL)
+            others = [n.name for n in nodes if n.name != "recorder"]
+            codes = procs.stop(others, grace=STOP_GRACE_S, **({"signals": first} if first else {}))
+            codes.update(procs.stop(["recorder"], grace=RECORDER_STOP_GRACE_S, **({"signals": first} if first else {})))
+            procs.close_logs()
+            lease.release()
+            if stop_signal == "SIGTERM":
+                result = Outcome("interrupted", "terminated (SIGTERM)", EXIT_TERMINATED)
+            else:
+                result = conclude(ending, interrupted=stop_signal is not None, error=error)
+            summary = summary_of(result, codes, cpu, wall_run)
+            if monitor is not None:
+                monitor.close()
+            write_summary(prep.out_dir, summary)
+        finally:
+            signal.signal(signal.SIGINT, previous_int)
+            signal.signal(signal.SIGTERM, previous_term)
     return RunResult(result.exit_code, summary, prep.out_dir)

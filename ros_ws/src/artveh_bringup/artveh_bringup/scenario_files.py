@@ -35,6 +35,8 @@ def resolve_scenario(name_or_path: str) -> Path:
     path = Path(name_or_path)
     if path.is_file():
         return path.resolve()
+    if path.is_dir():
+        raise RunError(f"{name_or_path}: is a directory, not a scenario file", EXIT_INVALID)
     shipped = scenario_dir() / f"{name_or_path}.yaml"
     if shipped.is_file():
         return shipped.resolve()

@@ -4,6 +4,10 @@ Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, si
 wall_time, real_time_factor, collision, first_collision_time, min_clearance_front,
 min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks, messages,
 node_exit_codes, node_cpu_seconds, domain_id.
+
+The file is strict JSON (RFC 8259): a number that is not finite (an infinite clearance with
+no obstacle, the infinite distance to the end of a closed reference) is written as
+``null``, never as ``Infinity`` or ``NaN``.
 """
 from __future__ import annotations
 
@@ -19,7 +23,7 @@ from .monitor import Progress
 from .outcome import Outcome
 from .processes import clean_exit
 
-__all__ = ["bag_message_counts", "build_summary", "shutdown_failure", "write_summary"]
+__all__ = ["bag_message_counts", "build_summary", "json_safe", "shutdown_failure", "write_summary"]
 
 
 def shutdown_failure(exit_codes: Mapping[str, int]) -> str | None:
@@ -84,10 +88,24 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
     return summary
 
 
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float (anywhere in it) replaced by None."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
 def write_summary(out_dir: Path, summary: Mapping[str, Any]) -> Path:
-    """Write ``out_dir/summary.json`` (indented, one trailing newline)."""
+    """Write ``out_dir/summary.json`` (indented, one trailing newline; non-finite numbers as
+    null), atomically: a reader (or a killed writer) never sees half a file."""
     path = out_dir / "summary.json"
-    path.write_text(json.dumps(summary, indent=2) + "\n")
+    tmp = out_dir / ".summary.json.tmp"
+    tmp.write_text(json.dumps(json_safe(summary), indent=2, allow_nan=False) + "\n")
+    tmp.replace(path)
     return path
 
 

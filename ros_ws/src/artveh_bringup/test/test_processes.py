@@ -86,3 +86,40 @@ def test_cpu_seconds_of_live_nodes(procs):
 
 def test_clean_exit_codes():
     assert [clean_exit(c) for c in (0, -2, 130, 1, -15, -9, 2)] == [True, True, True, False, False, False, False]
+
+
+def test_nodes_die_with_the_orchestrator(tmp_path):
+    """A stand-in orchestrator starts two nodes and is SIGKILLed: both die at once (parent-death
+    signal), which they would not without it (each runs in its own session)."""
+    import json
+    import os
+    import subprocess
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1]
+    script = (
+        "import json, sys, time\n"
+        f"sys.path.insert(0, {str(src)!r})\n"
+        "from artveh_bringup.graph import NodeSpec\n"
+        "from artveh_bringup.processes import NodeProcesses\n"
+        "cmd = lambda p, e, a: [sys.executable, '-c', 'import time; time.sleep(60)']\n"
+        f"procs = NodeProcesses(__import__('pathlib').Path({str(tmp_path)!r}), {{'PATH': '/usr/bin:/bin'}}, "
+        "command_for=cmd)\n"
+        "procs.start(NodeSpec('plant', 'p', 'x'))\n"
+        "procs.start(NodeSpec('recorder', 'p', 'x'))\n"
+        "print(json.dumps([p.pid for p in procs.procs.values()]), flush=True)\n"
+        "time.sleep(60)\n")
+    boss = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    pids = json.loads(boss.stdout.readline())
+    t0 = time.monotonic()
+    os.kill(boss.pid, signal.SIGKILL)
+    boss.wait()
+
+    def alive(pid: int) -> bool:
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in "ZX"
+        except OSError:
+            return False
+
+    assert _wait_for(lambda: not any(alive(p) for p in pids), timeout=3.0)
+    assert time.monotonic() - t0 < 3.0

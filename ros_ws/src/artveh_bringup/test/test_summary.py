@@ -67,3 +67,18 @@ def test_write_and_bag_counts(tmp_path):
     assert bag_message_counts(tmp_path) == {}
     path = write_summary(tmp_path, {"a": 1})
     assert path.read_text() == '{\n  "a": 1\n}\n'
+
+
+def test_the_summary_is_strict_json(tmp_path):
+    import json
+    import math
+
+    from artveh_bringup.summary import json_safe, write_summary
+
+    summary = {"distance_to_goal": math.inf, "x": [math.nan, 1.0], "nested": {"c": -math.inf}, "ok": 2}
+    assert json_safe(summary) == {"distance_to_goal": None, "x": [None, 1.0], "nested": {"c": None}, "ok": 2}
+    path = write_summary(tmp_path, summary)
+    text = path.read_text()
+    assert "Infinity" not in text and "NaN" not in text
+    assert json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))["ok"] == 2
+    assert not list(tmp_path.glob(".summary*"))  # written through a temporary file, atomically

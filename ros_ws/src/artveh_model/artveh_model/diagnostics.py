@@ -1,7 +1,8 @@
 """The typed diagnostics codec: every key of every artveh diagnostic status, with its type and unit.
 
 ROS ``diagnostic_msgs/KeyValue`` carries strings only. Each node publishes one status whose
-keys are declared here (:data:`PLANT`, :data:`PLANNER`, :data:`MPC`; the recorder's
+keys are declared here (:data:`PLANT`, :data:`PLANNER`, :data:`MPC`; the converter's and the
+range sensor's rejections, :data:`CONVERTER`, :data:`RANGE_SENSOR`; the recorder's
 ``/recorder/status`` has a key per recorded topic, :data:`RECORDER`); nodes encode with :meth:`StatusSchema.encode`, and
 every reader (the orchestrator, the bag analysis, tests) decodes with
 :meth:`StatusSchema.decode`, so a value is written and read one way, and a reader knows a
@@ -27,6 +28,8 @@ __all__ = [
     "PLANT",
     "PLANNER",
     "MPC",
+    "CONVERTER",
+    "RANGE_SENSOR",
     "RECORDER",
     "SCHEMAS",
     "schema_for_topic",
@@ -184,8 +187,13 @@ PLANT = StatusSchema("plant", "/plant/diagnostics", (
     _f("clearance_front", "m", "distance of the front body to the nearest obstacle (inf: none)", "{:.6f}"),
     _f("clearance_rear", "m", "distance of the rear body to the nearest obstacle (inf: none)", "{:.6f}"),
     _b("finished", "the simulation has ended (no further tick)"),
-    _s("end", "why it ended: goal, unreachable, duration, or empty while running"),
-    _i("rejected_commands", "commands rejected so far (NaN/inf, wrong joint)"),
+    _s("end", "why it ended: goal, unreachable, stop_requested (the MPC's fallback asked for a stop), duration, "
+              "or empty while running"),
+    _i("rejected_commands", "commands rejected so far (NaN/inf, wrong joint, beyond 2 max_articulation / Ts)"),
+    _i("limited_commands", "commands clamped to the articulation-rate limit so far (present once one was)"),
+    _i("rejected_inputs", "other inputs rejected so far: commands and lockstep gate messages from the future "
+                          "(present once one was)"),
+    _s("last_rejection", "why the latest input was rejected (present once one was)"),
 ))
 
 PLANNER = StatusSchema("planner", "/planner/status", (
@@ -205,7 +213,20 @@ PLANNER = StatusSchema("planner", "/planner/status", (
     _f("travelled", "m", "distance travelled by P1 since the start"),
     _s("reason", "why the mode is what it is (free text)"),
     _s("source", "navigation (the Bug planner) or reference (the scenario's path)"),
-    _i("rejected", "input messages rejected so far (NaN/inf, malformed)"),
+    _i("rejected", "input messages rejected so far (NaN/inf, malformed, implausible, from the future)"),
+    _s("last_rejection", "why the latest input was rejected (present once one was)"),
+))
+
+#: Published on every rejection only (the converter has no diagnostics of its own).
+CONVERTER = StatusSchema("converter", "/converter/diagnostics", (
+    _i("rejected", "input messages rejected so far (NaN/inf, malformed, implausible, from the future)"),
+    _s("last_rejection", "why the latest input was rejected"),
+))
+
+#: Published on every rejection only (the range sensor has no diagnostics of its own).
+RANGE_SENSOR = StatusSchema("range_sensor", "/range_sensor/diagnostics", (
+    _i("rejected", "odometry messages rejected so far (NaN/inf, implausible)"),
+    _s("last_rejection", "why the latest input was rejected"),
 ))
 
 MPC = StatusSchema("mpc", "/mpc/diagnostics", (
@@ -226,7 +247,7 @@ MPC = StatusSchema("mpc", "/mpc/diagnostics", (
 #: The recorder's status: one int key per recorded topic (publishers matched), so no fixed keys.
 RECORDER = StatusSchema("recorder", "/recorder/status", ())
 
-SCHEMAS: dict[str, StatusSchema] = {s.status_name: s for s in (PLANT, PLANNER, MPC)}
+SCHEMAS: dict[str, StatusSchema] = {s.status_name: s for s in (PLANT, PLANNER, MPC, CONVERTER, RANGE_SENSOR)}
 
 
 def schema_for_topic(topic: str) -> StatusSchema | None:

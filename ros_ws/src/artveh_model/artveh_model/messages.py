@@ -19,10 +19,13 @@ from .stamps import yaw_of
 __all__ = ["JOINT_NAME", "odom_state", "joint_articulation", "vector3", "path_points", "scan_points_map", "beam_points"]
 
 JOINT_NAME = "articulation"
+# Tolerance of |q|^2 = 1 for an odometry orientation [-].
+_UNIT_TOL = 1e-6
 
 
 def odom_state(odom: Any) -> tuple[float, float, float, float] | None:
-    """(x1 [m], y1 [m], theta1 [rad], v [m/s]) of a nav_msgs/Odometry, or None if non-finite."""
+    """(x1 [m], y1 [m], theta1 [rad], v [m/s]) of a nav_msgs/Odometry, or None if non-finite
+    or its orientation is not a unit quaternion (|q|^2 within 1e-6 of 1)."""
     try:
         p = odom.pose.pose.position
         q = odom.pose.pose.orientation
@@ -32,7 +35,9 @@ def odom_state(odom: Any) -> tuple[float, float, float, float] | None:
         return None
     if not all(math.isfinite(v) for v in vals):
         return None
-    if vals[2] ** 2 + vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 < 1e-12:
+    # A pose's orientation is a unit quaternion (the plant's are to 1e-16); anything else is
+    # malformed, and a huge one overflows the yaw.
+    if abs(vals[2] ** 2 + vals[3] ** 2 + vals[4] ** 2 + vals[5] ** 2 - 1.0) > _UNIT_TOL:
         return None
     return vals[0], vals[1], yaw_of(q), vals[6]
 

@@ -75,6 +75,33 @@ class VehicleParams:
         """
         return steady_curvature(float(self.max_articulation), self)
 
+    def full_range_rate(self, control_period: float) -> float:
+        """2 max_articulation / control_period [rad/s]: the rate that crosses the whole
+        articulation range in one control period.
+
+        No command held over a period can use more: every controller of this project
+        saturates ``|gamma + Ts gamma_dot| <= max_articulation``, so
+        ``|gamma_dot| <= (max_articulation + |gamma|) / Ts`` never exceeds it. The plant
+        rejects a command above it as implausible (``artveh_model.plausibility``).
+
+        Args:
+            control_period: Ts [s], > 0.
+        """
+        _positive("control_period", control_period)
+        return 2.0 * float(self.max_articulation) / float(control_period)
+
+    def rate_limit(self, control_period: float) -> float:
+        """The articulation-rate bound the plant enforces on every command [rad/s]:
+        ``max_articulation_rate`` when set (never above :meth:`full_range_rate`), else the
+        physical default :meth:`full_range_rate`.
+
+        Args:
+            control_period: Ts [s], > 0.
+        """
+        full = self.full_range_rate(control_period)
+        rate = self.max_articulation_rate
+        return full if rate is None else min(float(rate), full)
+
     @property
     def min_turn_radius(self) -> float:
         """Smallest steady-turn radius of the front body P1, no slip [m] (1/max_curvature)."""

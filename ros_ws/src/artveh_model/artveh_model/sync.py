@@ -12,6 +12,16 @@ Semantics:
       completes, and is returned again, once every required name has been re-sent.
     * A second message of one name for a pending stamp replaces the first.
     * At most ``max_pending`` stamps wait at a time; beyond that the oldest is dropped.
+    * A rejected message (:meth:`StampSync.add_rejected`: the node refused its content)
+      holds its name's place but never completes a set and never replaces an accepted
+      message; an accepted message of that name and stamp replaces it. Only
+      :meth:`StampSync.complete_rejected` completes a stamp that has rejected entries (the
+      node's decision, e.g. after a grace period in which no good message came), giving None
+      for them.
+    * With ``horizon_ns`` set, a stamp more than ``horizon_ns`` after the newest completed
+      stamp (or after the caller's ``now_ns``, whichever is later) is from the future:
+      :meth:`StampSync.is_future` tells the caller, who rejects it instead of adding it, so
+      such messages never fill the pending stamps and never evict the real tick.
 """
 from __future__ import annotations
 
@@ -22,6 +32,9 @@ from .errors import ModelError
 
 __all__ = ["StampSync"]
 
+# Placeholder of a rejected message in a pending set.
+_REJECTED = object()
+
 
 class StampSync:
     """Collects messages by exact stamp until a required set is complete.
@@ -29,13 +42,17 @@ class StampSync:
     Args:
         required: Names (e.g. topics) that make up one set; non-empty.
         max_pending: Most incomplete stamps kept at once (>= 1).
+        horizon_ns: How far after the newest completed stamp (or ``now_ns``) a stamp may be
+            [ns] (lockstep nodes: one control period, the next tick); None: no limit.
 
     Attributes:
         dropped: Incomplete stamps given up (superseded or over max_pending).
         ignored: Messages ignored as stale or already completed.
+        future: Stamps found to be from the future by :meth:`is_future`.
+        horizon_ns: See Args (may be set later, e.g. once the period is known).
     """
 
-    def __init__(self, required: Iterable[str], max_pending: int = 4) -> None:
+    def __init__(self, required: Iterable[str], max_pending: int = 4, horizon_ns: int | None = None) -> None:
         req = frozenset(required)
         if not req:
             raise ModelError("StampSync needs at least one required name")
@@ -47,6 +64,8 @@ class StampSync:
         self._last_completed: int | None = None
         self.dropped = 0
         self.ignored = 0
+        self.future = 0
+        self.horizon_ns = horizon_ns
 
     @property
     def required(self) -> frozenset[str]:
@@ -68,8 +87,44 @@ class StampSync:
         self._pending.clear()
         self._last_completed = None
 
+    def is_future(self, stamp_ns: int, now_ns: int | None = None) -> bool:
+        """True (and counted in :attr:`future`) when ``stamp_ns`` is more than ``horizon_ns``
+        after the newest completed stamp and after ``now_ns`` (e.g. the node's clock) [ns];
+        False without a horizon or before any reference time is known."""
+        refs = [r for r in (self._last_completed, now_ns) if r is not None]
+        if self.horizon_ns is None or not refs:
+            return False
+        if stamp_ns > max(refs) + self.horizon_ns:
+            self.future += 1
+            return True
+        return False
+
+    def _check(self, name: str, stamp_ns: int) -> None:
+        if name not in self._required:
+            raise ModelError(f"unknown name {name!r}; required: {sorted(self._required)}")
+        if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int):
+            raise ModelError(f"stamp_ns must be an integer, got {stamp_ns!r}")
+
+    def _stale(self, stamp_ns: int, again: bool) -> bool:
+        last = self._last_completed
+        return last is not None and (stamp_ns < last or (stamp_ns == last and not again))
+
+    def _evict(self) -> None:
+        """Drop the oldest pending stamps beyond ``max_pending``."""
+        while len(self._pending) > self._max_pending:
+            del self._pending[min(self._pending)]
+            self.dropped += 1
+
+    def _complete(self, stamp_ns: int, slot: dict[str, Any]) -> dict[str, Any]:
+        del self._pending[stamp_ns]
+        for s in [s for s in self._pending if s < stamp_ns]:
+            del self._pending[s]
+            self.dropped += 1
+        self._last_completed = stamp_ns
+        return {k: (None if v is _REJECTED else v) for k, v in slot.items()}
+
     def add(self, name: str, stamp_ns: int, msg: Any, again: bool = False) -> dict[str, Any] | None:
-        """Add one message.
+        """Add one (accepted) message.
 
         Args:
             name: One of the required names.
@@ -83,24 +138,47 @@ class StampSync:
         Raises:
             ModelError: Unknown name or a non-integer stamp.
         """
-        if name not in self._required:
-            raise ModelError(f"unknown name {name!r}; required: {sorted(self._required)}")
-        if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int):
-            raise ModelError(f"stamp_ns must be an integer, got {stamp_ns!r}")
-        last = self._last_completed
-        if last is not None and (stamp_ns < last or (stamp_ns == last and not again)):
+        self._check(name, stamp_ns)
+        if self._stale(stamp_ns, again):
             self.ignored += 1
             return None
+        fresh = stamp_ns not in self._pending
         slot = self._pending.setdefault(stamp_ns, {})
         slot[name] = msg
-        if len(slot) == len(self._required):
-            del self._pending[stamp_ns]
-            for s in [s for s in self._pending if s < stamp_ns]:
-                del self._pending[s]
-                self.dropped += 1
-            self._last_completed = stamp_ns
-            return dict(slot)
-        while len(self._pending) > self._max_pending:
-            del self._pending[min(self._pending)]
-            self.dropped += 1
+        if len(slot) == len(self._required) and not any(v is _REJECTED for v in slot.values()):
+            return self._complete(stamp_ns, slot)
+        if fresh:
+            self._evict()
         return None
+
+    def add_rejected(self, name: str, stamp_ns: int, again: bool = False) -> bool:
+        """Note a rejected message: it holds ``name``'s place at ``stamp_ns`` unless an
+        accepted message is there already.
+
+        Returns:
+            True when every required name now has a message (accepted or rejected) at that
+            stamp, so that :meth:`complete_rejected` could complete it.
+        """
+        self._check(name, stamp_ns)
+        if self._stale(stamp_ns, again):
+            self.ignored += 1
+            return False
+        fresh = stamp_ns not in self._pending
+        slot = self._pending.setdefault(stamp_ns, {})
+        slot.setdefault(name, _REJECTED)
+        if fresh:
+            self._evict()
+        return self.all_came(stamp_ns)
+
+    def all_came(self, stamp_ns: int) -> bool:
+        """Every required name has a message (accepted or rejected) at this pending stamp."""
+        slot = self._pending.get(stamp_ns)
+        return slot is not None and len(slot) == len(self._required)
+
+    def complete_rejected(self, stamp_ns: int) -> dict[str, Any] | None:
+        """Complete a pending stamp whose every name has a message, rejected ones included
+        (None in the returned set); None when it is not pending or not every name came."""
+        slot = self._pending.get(stamp_ns)
+        if slot is None or len(slot) != len(self._required):
+            return None
+        return self._complete(stamp_ns, slot)

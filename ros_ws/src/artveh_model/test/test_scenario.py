@@ -36,7 +36,7 @@ slip:
 reference: {type: circle, center: [0.0, 25.0], radius: 25.0, direction: ccw}
 obstacles:
   - {type: circle, center: [20.0, 50.0], radius: 2.0}
-  - {type: polygon, points: [[0, 0], [5, 0], [5, 1]]}
+  - {type: polygon, points: [[10, 0], [15, 0], [15, 1]]}  # clear of the start (validated)
   - {type: wall, points: [[0, -3], [80, -3], [80, 60]]}
 sensor: {range: 3.0, fov: 6.283185307179586, beams: 360, noise_std: 0.02, min_range: 0.05}
 planner: {safe_distance: 1.0, safe_angle: 0.5, bezier_points: 4, update_period: 0.4,

@@ -61,6 +61,8 @@ from .problem import (
     initial_state,
     parse_state,
     shifted_inputs,
+    solution_problem,
+    update_vectors,
 )
 
 __all__ = ["CondensedMpc", "prediction_matrices", "knot_steps"]
@@ -144,11 +146,9 @@ class _OsqpTick:
         """True when the extension object is called directly."""
         return self._core is not None
 
-    def update(self, q: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> None:
-        if self._core is not None:
-            self._core.update_data_vec(q=q, l=lo, u=hi)
-        else:
-            self._osqp.update(q=q, l=lo, u=hi)
+    def update(self, q: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> bool:
+        """Load this tick's data; False when OSQP refused them (:func:`update_vectors`)."""
+        return update_vectors(self._core if self._core is not None else self._osqp, q=q, lo=lo, hi=hi)
 
     def warm_start(self, x: NDArray[np.float64], y: NDArray[np.float64] | None = None) -> None:
         if self._core is not None:
@@ -487,7 +487,10 @@ class CondensedMpc(MpcBackend):
                 status_val, status, iters, path = _SOLVED, "solved", 0, _UNCONSTRAINED
             else:
                 q, lo, hi = self.qp_data(x0)
-                self._tick.update(q, lo, hi)
+                if not self._tick.update(q, lo, hi):
+                    dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+                    self.reset_warm_start()
+                    return self._failed("update_rejected", -1, 0, dt, dc)
                 if self._last is not None:
                     self._tick.warm_start(self._shifted @ np.concatenate((self._last, x0)))
                 status_val, status, iters, z, path = self._ladder(q, lo, hi)
@@ -503,9 +506,13 @@ class CondensedMpc(MpcBackend):
         if z.shape != (self._nz,) or not math.isfinite(float(z.sum())):  # NaN or inf anywhere (or overflow)
             self.reset_warm_start()
             return self._failed("non_finite_solution", status_val, iters, dt, dc)
-        self.paths[path] += 1
         u_plan, x_pred = self.plan_from(z, x0)
         slack = max(0.0, float(z[self._nc]))
+        problem = solution_problem(self.settings, u_plan, x_pred, x0, slack)
+        if problem is not None:
+            self.reset_warm_start()
+            return self._failed(problem, status_val, iters, dt, dc)
+        self.paths[path] += 1
         self._last = np.concatenate((u_plan[: self._nc], [slack]))
         return MpcResult(
             ok=True,

@@ -351,8 +351,19 @@ def augmented_model(
     return aa, ba
 
 
+#: OSQP's infinity (bounds beyond it are clipped to it).
+OSQP_INFTY = 1e30
+#: Largest |entry| of a state or input the QP is given (an error state of a 1000 km world).
+MAX_STATE = 1e6
+#: Relative and absolute tolerance of :func:`solution_problem`'s checks (OSQP's eps_abs is
+#: 1e-6; its equality constraints hold to about that, so a stale problem, off by far more,
+#: is caught and a valid solution never is).
+SOLUTION_TOL = 1e-4
+
+
 def parse_state(x: ArrayLike, u_prev: float) -> tuple[list[float], float] | None:
-    """``([e_d, e_h, ec_hat, gamma], u_prev)`` as floats, or None when not 4 finite numbers and a finite input."""
+    """``([e_d, e_h, ec_hat, gamma], u_prev)`` as floats, or None when not 4 finite numbers
+    and a finite input, or when one is beyond ``MAX_STATE``."""
     try:
         xs = np.asarray(x, dtype=np.float64).reshape(4).tolist()
         up = float(u_prev)
@@ -361,7 +372,68 @@ def parse_state(x: ArrayLike, u_prev: float) -> tuple[list[float], float] | None
     # per tick, so plain floats: numpy's isfinite on 4 numbers costs more than the test itself
     if not all(map(math.isfinite, xs)) or not math.isfinite(up):
         return None
+    # Finite is not plausible: beyond MAX_STATE the QP's data approach OSQP's infinity and its
+    # answer is meaningless (the node's scenario bounds are far tighter).
+    if max(map(abs, xs)) > MAX_STATE or abs(up) > MAX_STATE:
+        return None
     return xs, up
+
+
+def update_vectors(solver: object, *, q: NDArray[np.float64] | None = None, lo: NDArray[np.float64] | None = None,
+                   hi: NDArray[np.float64] | None = None) -> bool:
+    """Load new ``q``, ``l = lo``, ``u = hi`` into an OSQP solver; False when they are refused.
+
+    osqp 1.1.3's ``OSQP.update`` only prints "ERROR in osqp_update_data_vec: Problem data
+    validation." on invalid data and returns None, keeping the old data, so that the next
+    solve answers the previous problem and says "solved". Here the data are checked first
+    (q finite, no NaN bound, ``l <= u`` after clipping to OSQP's infinity) and OSQP's own
+    error flag is read from the solver object (``update_data_vec``'s return value).
+
+    Args:
+        solver: An ``osqp.OSQP`` or its extension object (what ``OSQP._solver`` holds).
+        q, lo, hi: The vectors to change (None: unchanged).
+    """
+    if q is not None and not np.all(np.isfinite(q)):
+        return False
+    if lo is not None:
+        lo = np.maximum(lo, -OSQP_INFTY)
+    if hi is not None:
+        hi = np.minimum(hi, OSQP_INFTY)
+    if lo is not None and hi is not None and not np.all(lo <= hi):  # False for NaN too
+        return False
+    if (lo is not None and np.any(np.isnan(lo))) or (hi is not None and np.any(np.isnan(hi))):
+        return False
+    core = getattr(solver, "_solver", solver)
+    flag = core.update_data_vec(q=q, l=lo, u=hi)  # type: ignore[attr-defined]
+    return not flag
+
+
+def solution_problem(s: MpcSettings, u_plan: NDArray[np.float64], x_pred: NDArray[np.float64],
+                     x0: NDArray[np.float64], slack: float) -> str | None:
+    """Why an accepted OSQP solution is not one to command (None: it is).
+
+    OSQP's status is not enough (it says "solved" for a problem it did not update): the
+    plan must be finite, within the rate bound, keep the predicted articulation within its
+    bound (plus the slack's tolerance), and start from the measured state ``x0`` (the
+    equality constraints of this tick's data, so a stale problem is caught).
+
+    Args:
+        s: Settings (bounds, tolerances).
+        u_plan: Planned inputs [rad/s].
+        x_pred: Predicted ``[e_d, e_h, ec_hat, gamma]`` from n = 0 [m, rad, 1/m, rad].
+        x0: The augmented initial state of this tick (its first four entries).
+        slack: The soft bound's slack.
+    """
+    if not (np.all(np.isfinite(u_plan)) and np.all(np.isfinite(x_pred)) and math.isfinite(slack)):
+        return "non_finite_solution"
+    tol = SOLUTION_TOL
+    if s.rate_max is not None and float(np.max(np.abs(u_plan))) > s.rate_max * (1 + tol) + tol:
+        return "solution_beyond_rate_bound"
+    if float(np.max(np.abs(x_pred[1:, 3]))) > s.gamma_max + tol * (1 + s.gamma_max):
+        return "solution_beyond_articulation_bound"
+    if not np.allclose(x_pred[0], x0[:4], rtol=tol, atol=tol):
+        return "solution_not_of_this_state"
+    return None
 
 
 def shifted_inputs(u_plan: ArrayLike, control_horizon: int) -> NDArray[np.float64] | None:

@@ -34,6 +34,8 @@ from .problem import (
     initial_state,
     parse_state,
     shifted_inputs,
+    solution_problem,
+    update_vectors,
 )
 
 __all__ = ["LinearMpc"]
@@ -258,7 +260,10 @@ class LinearMpc(MpcBackend):
         c0 = time.thread_time()
         t0 = time.perf_counter()
         try:
-            self._solver.update(l=self._l, u=self._u)
+            if not update_vectors(self._solver, lo=self._l, hi=self._u):
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+                self.reset_warm_start()
+                return self._failed("update_rejected", -1, 0, dt, dc)
             res = self._solver.solve(raise_error=False)
         except Exception:  # noqa: BLE001 - any solver error becomes a fallback, never a crash
             dt, dc = time.perf_counter() - t0, time.thread_time() - c0
@@ -279,6 +284,10 @@ class LinearMpc(MpcBackend):
         uf = z[L.u(0) : L.u(0) + s.control_horizon]
         u_plan = np.array([uf[s.block(n)] for n in range(s.horizon)])
         x_pred = z[: NX * (s.horizon + 1)].reshape(s.horizon + 1, NX)[:, :4].copy()
+        problem = solution_problem(s, u_plan, x_pred, x0, float(z[L.s]))
+        if problem is not None:
+            self.reset_warm_start()
+            return self._failed(problem, status_val, iters, dt, dc)
         return MpcResult(
             ok=True,
             u=float(uf[0]),

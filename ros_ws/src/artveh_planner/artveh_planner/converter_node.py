@@ -13,9 +13,14 @@ lockstep protocol of ``docs/architecture.md`` (step 4):
   answered as soon as the path comes;
 * an odometry message for the stamp already answered re-publishes the cached answer
   (a re-sent tick);
-* messages with NaN or inf are rejected at the subscriber (logged, counted). In navigation
-  mode a rejected path for tick k still completes tick k with the previous path, so the
-  lockstep never stalls on it; with no previous path the tick is not answered.
+* inputs are checked at the subscriber (``artveh_ros.LockstepNode``): NaN/inf, values
+  outside the scenario's physical bounds (a path point outside the world, points more than
+  ``MAX_PATH_SPACING`` apart) and stamps from the future are rejected (logged, counted, and
+  published with the reason on ``converter/diagnostics``) and never complete a tick. A
+  rejected latched reference keeps the previous one. In navigation mode a tick whose path
+  came only as rejected messages is answered with the previous path; a tick whose odometry
+  or articulation was rejected is not answered; one whose errors would not be finite
+  re-publishes the last error state (restamped), never NaN.
 
 A new path re-localises the tracker globally once; a path equal to the previous one (the
 planner re-publishes its plan between updates) keeps the windowed match.
@@ -26,16 +31,15 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 
+from artveh_model.diagnostics import CONVERTER
 from artveh_model.errors import ArtvehError
 from artveh_model.messages import odom_state, path_points
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import stamp_to_ns
+from artveh_model.stamps import all_finite, set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .converter_core import PathErrorTracker, TrackerConfig
-
-_KEEP_PREVIOUS = object()  # sync placeholder: tick k's path was rejected, keep the current one
 
 
 class ConverterNode(LockstepNode):
@@ -61,6 +65,7 @@ class ConverterNode(LockstepNode):
         required = {"odom", "joint", "path"} if self.path_per_tick else {"odom", "joint"}
         self.sync = StampSync(required)
         self.pub = self.create_publisher(Vector3Stamped, "converter/error_state", STATE_QOS)
+        self.rejection_status(CONVERTER)
         self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
         self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS)
         self.create_subscription(Path, "planner/path", self._on_path,
@@ -80,41 +85,65 @@ class ConverterNode(LockstepNode):
         if ns == self.answered_ns and self.cached is not None:
             self.pub.publish(self.cached)  # a re-sent tick: answer again
             return
-        self.add_input("odom", ns, (state, msg.header.stamp))
+        self.add_input("odom", ns, state)
 
     def _on_path(self, msg: Path) -> None:
-        pts = path_points(msg)
+        pts = self.checked(path_points(msg), "path with NaN/inf or fewer than two distinct points")
         if not self.path_per_tick:
-            if pts is None:
-                self.reject("path with NaN/inf or fewer than two distinct points")
+            bounds = self.bounds
+            problem = bounds.check_path(pts) if pts is not None and bounds is not None else None
+            if problem is not None:
+                self.reject(f"path: {problem} (keeping the previous path)")
+            if pts is None or problem is not None:
                 return
             self.tracker.set_path(pts)
             if self.waiting is not None:
                 (ns, done), self.waiting = self.waiting, None
                 self.answer(ns, done)
             return
-        if pts is None:
-            self.reject("path with NaN/inf or fewer than two distinct points (keeping the previous path)")
-            if not self.tracker.has_path:
-                return
-            pts = _KEEP_PREVIOUS
         self.add_input("path", stamp_to_ns(msg.header.stamp), pts)
 
     def answer(self, ns: int, done: dict) -> None:
         if self.path_per_tick:
             pts = done["path"]
-            if pts is not _KEEP_PREVIOUS:
+            if pts is not None:
                 self.tracker.set_path(pts)
+            elif not self.tracker.has_path:
+                self.get_logger().warn("tick without a usable path and no previous one: not answered")
+                return
         elif not self.tracker.has_path:
             self.waiting = (ns, done)
             return
-        (x, y, theta, _v), stamp = done["odom"]
+        if done["odom"] is None or done["joint"] is None:
+            # No state, no errors: the tick is not answered (the MPC, waiting for them, does
+            # not act on a guess; the plant offers the tick again).
+            self.get_logger().warn("tick with a rejected odometry or articulation: not answered",
+                                   throttle_duration_sec=1.0)
+            return
+        x, y, theta, _v = done["odom"]
         err = self.tracker.update(x, y, theta, done["joint"])
+        if not all_finite([err.e_d, err.e_h, err.e_c]):
+            self._hold(ns, "errors not finite")
+            return
         out = Vector3Stamped()
-        out.header.stamp = stamp
+        set_stamp(out.header.stamp, ns)
         out.header.frame_id = "map"
         out.vector.x, out.vector.y, out.vector.z = err.e_d, err.e_h, err.e_c
-        self.answered_ns = stamp_to_ns(stamp)
+        self.answered_ns = ns
+        self.cached = out
+        self.pub.publish(out)
+
+    def _hold(self, ns: int, why: str) -> None:
+        """Answer tick ``ns`` with the last error state, restamped (never NaN downstream)."""
+        if self.cached is None:
+            self.get_logger().warn(f"{why} and no error state yet: tick not answered", throttle_duration_sec=1.0)
+            return
+        self.get_logger().warn(f"{why}: the last error state held", throttle_duration_sec=1.0)
+        out = Vector3Stamped()
+        set_stamp(out.header.stamp, ns)
+        out.header.frame_id = "map"
+        out.vector = self.cached.vector
+        self.answered_ns = ns
         self.cached = out
         self.pub.publish(out)
 

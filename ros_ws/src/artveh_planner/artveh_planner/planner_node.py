@@ -16,9 +16,15 @@ Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
   ``planner.update_period`` and returns its last plan in between, so a path is published
   for every tick (the converter waits for it). The articulation (joint_states) is part of
   the set because the footprint check needs the rear body.
-* A message for a stamp already answered (a re-sent tick) re-publishes the cached answer;
-  messages with NaN or inf are rejected at the subscriber (scan beams that are NaN or inf
-  are "no return" by REP 117 and simply carry no point).
+* A message for a stamp already answered (a re-sent tick) re-publishes the cached answer.
+* Inputs are checked at the subscriber (``artveh_ros.LockstepNode``): NaN/inf, values
+  outside the scenario's physical bounds, a scan that is not the scenario sensor's (beam
+  count, angles, range) or has NaN beams, and stamps from the future are rejected and never
+  complete a tick. A tick whose scan came only as rejected messages is planned as *unknown*
+  (:meth:`BugPlanner.update` with ``scan_missing``: the obstacle memory is kept, the last
+  plan held, and beyond the sensing range from the last valid scan the planner reports
+  ``unreachable``); a tick whose odometry or articulation was rejected re-publishes the
+  last plan (restamped). ``+inf`` beams are "no return" by REP 117 and carry no point.
 
 Status (diagnostic_msgs/DiagnosticArray, one DiagnosticStatus named ``planner``): level OK
 (``driving``, ``avoiding``, ``goal_reached``), WARN (``unreachable``); message = mode;
@@ -27,6 +33,7 @@ values encoded by :data:`artveh_model.diagnostics.PLANNER` (``docs/diagnostics.m
 """
 from __future__ import annotations
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState, LaserScan
@@ -58,6 +65,7 @@ class PlannerNode(LockstepNode):
         self.navigation = self.scenario.goal is not None
         self.answered_ns: int | None = None
         self.cached: tuple[Path | None, DiagnosticArray] | None = None
+        self.last_result = None  # the last PlanResult (held when a tick's state is rejected)
         self.pub_status = self.create_publisher(DiagnosticArray, "planner/status", STATE_QOS)
         if self.navigation:
             self.core = BugPlanner(*config_from_scenario(self.scenario))
@@ -82,7 +90,8 @@ class PlannerNode(LockstepNode):
     # ------------------------------------------------------------------ helpers
     def _status(self, stamp, mode: str, values: dict) -> DiagnosticArray:
         level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
-        return diagnostic_array(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected},
+        extra = {"last_rejection": self.last_rejection} if self.last_rejection else {}
+        return diagnostic_array(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected, **extra},
                                 level=level, message=mode, hardware_id="artveh")
 
     # ------------------------------------------------------------------ callbacks
@@ -98,9 +107,14 @@ class PlannerNode(LockstepNode):
             self.pub_status.publish(status)
             return
         if not self.navigation:
+            bounds = self.bounds
+            problem = bounds.check_odom(state) if bounds is not None else None
+            if problem is not None:
+                self.reject(f"odom: {problem}")
+                return
             self._reference_status(msg.header.stamp, ns, state)
             return
-        self.add_input("odom", ns, (state, msg.header.stamp))
+        self.add_input("odom", ns, state)
 
     def _on_scan(self, msg: LaserScan) -> None:
         ns = stamp_to_ns(msg.header.stamp)
@@ -117,17 +131,35 @@ class PlannerNode(LockstepNode):
         self.pub_status.publish(status)
 
     def answer(self, ns: int, done: dict) -> None:
-        (x, y, theta, v), stamp = done["odom"]
+        stamp = set_stamp(Time(), ns)
+        if done["odom"] is None or done["joint"] is None:
+            self._hold(ns, stamp)
+            return
+        x, y, theta, v = done["odom"]
         gamma = done["joint"]
-        pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
-        if pts is None:
-            self.reject("scan with non-finite angles (planning without it)")
-            pts = None
-        result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts)
+        pts = None
+        if done["scan"] is not None:
+            pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
+        result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts, scan_missing=pts is None)
         plan = path_msg(stamp, result.path)
         self.pub_path.publish(plan)  # the converter waits for it; the status is read only by
         # the recorder and the orchestrator
         status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
+        self.answered_ns = ns
+        self.cached = (plan, status)
+        self.last_result = result
+        self.pub_status.publish(status)
+
+    def _hold(self, ns: int, stamp: Time) -> None:
+        """Tick ``ns`` without usable odometry or articulation: the last plan, restamped."""
+        last = self.last_result
+        if last is None:
+            self.get_logger().warn("no usable state and no plan yet: tick not answered", throttle_duration_sec=1.0)
+            return
+        plan = path_msg(stamp, last.path)
+        self.pub_path.publish(plan)
+        status = self._status(stamp, last.mode, {**last.status_values(), "replanned": False, "source": "navigation",
+                                                 "reason": "state rejected: holding the last plan"})
         self.answered_ns = ns
         self.cached = (plan, status)
         self.pub_status.publish(status)

@@ -213,3 +213,28 @@ def test_planner_facade_exposes_the_setup() -> None:
     planner = BugPlanner(PD, BugPlannerConfig(goal_x=5.0, goal_y=0.0))
     assert planner.kappa_limit == PD.max_curvature and planner.r_plan == pytest.approx(1 / planner.kappa_plan)
     assert planner.mode == "driving" and planner.travelled == 0.0 and planner.hit_points == []
+
+
+def test_a_missing_scan_is_unknown_not_free():
+    """Issue 12, case 2: a tick without a valid scan keeps the obstacle memory and the last
+    plan; beyond the sensing range from the last valid scan the planner stops (unreachable)."""
+    import numpy as _np
+
+    from artveh_model.params import VehicleParams as _VP
+    from artveh_planner.bug import BugPlanner as _BP
+    from artveh_planner.bug import BugPlannerConfig as _Cfg
+
+    planner = _BP(_VP(), _Cfg(goal_x=40.0, goal_y=0.0))
+    wall = _np.array([[2.5, y] for y in _np.arange(1.0, 2.01, 0.1)])  # within the 3 m sensing range
+    first = planner.update(0.0, [0.0, 0.0, 0.0, 0.0], 1.0, wall)
+    points = first.obstacle_points
+    assert points > 0
+    held = planner.update(0.2, [0.2, 0.0, 0.0, 0.0], 1.0, None, scan_missing=True)
+    assert held.obstacle_points == points and not held.replanned  # memory kept, no plan into the unknown
+    assert _np.array_equal(held.path, first.path) and "no valid scan" in held.reason
+    assert held.mode != "unreachable"
+    x = 0.2
+    while x <= planner.config.sensing_range + 0.5:
+        x += 0.2
+        r = planner.update(x, [x, 0.0, 0.0, 0.0], 1.0, None, scan_missing=True)
+    assert r.mode == "unreachable" and "unknown" in r.reason and planner.missing_scans > 10

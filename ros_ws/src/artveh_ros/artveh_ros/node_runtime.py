@@ -9,7 +9,10 @@ ignores SIGINT, so it is not used.)
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import gc
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -17,7 +20,10 @@ from types import FrameType
 from typing import Any, TypeVar
 
 import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -25,9 +31,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
+from artveh_model.diagnostics import StatusSchema
 from artveh_model.errors import ArtvehError
 from artveh_model.messages import joint_articulation
-from artveh_model.stamps import stamp_to_ns
+from artveh_model.plausibility import Bounds
+from artveh_model.scenario import load_scenario
+from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
 
 # QoS of the lockstep protocol (docs/architecture.md).
@@ -37,6 +46,15 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=R
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 EXIT_INVALID = 2
+
+#: Environment of a supervised node (set by ``artveh_bringup.processes``): the signal it gets
+#: when its parent dies (a number), and the supervisor's pid.
+PARENT_DEATH_ENV, SUPERVISOR_ENV = "ARTVEH_PARENT_DEATH_SIGNAL", "ARTVEH_SUPERVISOR_PID"
+#: Wall seconds a lockstep tick whose inputs all came, some of them rejected, waits for good
+#: messages before it is answered with the rejected ones missing (None) [s]. Below the
+#: plant's 1 s re-offer, so a tick is answered before it is offered again.
+REJECT_GRACE_S = 0.25
+_PR_SET_PDEATHSIG = 1
 
 T = TypeVar("T")
 
@@ -52,17 +70,55 @@ class ArtvehNode(Node):
 
     Inputs: a node parses a message with :mod:`artveh_model.messages` (None when it is not
     usable: NaN/inf, malformed) and passes the result through :meth:`checked`, which counts
-    and logs a rejection; ``rejected`` is published in the node's diagnostics.
+    and logs a rejection; :attr:`bounds` are the physical bounds of the node's scenario
+    (:class:`artveh_model.plausibility.Bounds`) against which :class:`LockstepNode` checks
+    every input. ``rejected`` (and ``last_rejection``) are published in the node's
+    diagnostics; a node without diagnostics of its own calls :meth:`rejection_status` to
+    publish them on ``<node>/diagnostics`` at every rejection.
     """
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self.rejected = 0  # input messages rejected so far
+        self.last_rejection = ""  # why the latest was
+        self._bounds: Bounds | None = None
+        self._rejection_pub: Any = None
+        self._rejection_schema: StatusSchema | None = None
+
+    @property
+    def bounds(self) -> Bounds | None:
+        """The plausibility bounds of the scenario of the node's ``scenario_file`` parameter
+        (loaded once, when first asked for), or None when it has none."""
+        if self._bounds is None and self.has_parameter("scenario_file"):
+            path = self.get_parameter("scenario_file").value
+            if path:
+                self._bounds = Bounds.of(load_scenario(path))
+        return self._bounds
+
+    def sim_now_ns(self) -> int:
+        """The node's clock [ns] (simulation time under ``use_sim_time``; 0 before the first /clock)."""
+        return int(self.get_clock().now().nanoseconds)
 
     def reject(self, what: str) -> None:
         """Count a rejected input message and log it (at most once a second)."""
         self.rejected += 1
+        self.last_rejection = what
         self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+        if self._rejection_pub is not None and self._rejection_schema is not None:
+            from .conversions import diagnostic_array
+
+            stamp = set_stamp(Time(), max(self.sim_now_ns(), 0))
+            self._rejection_pub.publish(diagnostic_array(
+                stamp, self._rejection_schema, {"rejected": self.rejected, "last_rejection": what},
+                level=DiagnosticStatus.WARN, message=f"rejected {what}", hardware_id="artveh"))
+
+    def rejection_status(self, schema: StatusSchema) -> None:
+        """Publish ``rejected`` and ``last_rejection`` on ``schema.topic`` at every rejection
+        (for nodes without diagnostics of their own; nothing is sent while nothing is rejected)."""
+        from .conversions import relative_topic
+
+        self._rejection_schema = schema
+        self._rejection_pub = self.create_publisher(DiagnosticArray, relative_topic(schema.topic), STATE_QOS)
 
     def finish(self, executor: Executor) -> None:
         """Called by :func:`run_node` (``graceful_stop``) after a stop signal, before
@@ -96,15 +152,57 @@ class LockstepNode(ArtvehNode):
     names), feed it with :meth:`add_input` and implement :meth:`answer`;
     :meth:`on_joint_states` is the ``vehicle/joint_states`` callback most of them share
     (input ``joint``: the articulation gamma [rad]).
+
+    Every input is checked here: a value of None (the parser refused the message), a value
+    outside the scenario's physical bounds (:meth:`Bounds.check` by the input's name:
+    ``odom``, ``joint``, ``slip``, ``error``, ``path``, ``scan``) and a stamp from the future
+    (more than one control period after the newest answered tick and the node's clock) are
+    rejected and counted. A rejected message never completes a tick: the good message of
+    that name and stamp still can. When every input of a tick has come but some only as
+    rejected messages, the tick is answered after ``REJECT_GRACE_S`` wall seconds without a
+    good one, with None for the rejected inputs (the node acts on its last good data).
     """
 
     sync: StampSync
 
     def add_input(self, name: str, ns: int, value: Any) -> None:
         """One input (``name``, stamp ``ns`` [ns]); answers the tick it completes."""
+        bounds = self.bounds
+        if bounds is not None and self.sync.horizon_ns is None:
+            self.sync.horizon_ns = bounds.period_ns
+        if self.sync.is_future(ns, self.sim_now_ns()):
+            self.reject(f"{name} stamped {ns * 1e-9:.3f} s, beyond the next tick (from the future)")
+            return
+        if value is not None and bounds is not None:
+            problem = bounds.check(name, value)
+            if problem is not None:
+                self.reject(f"{name}: {problem}")
+                value = None
+        if value is None:
+            if self.sync.add_rejected(name, ns):
+                self._grace(ns)
+            return
         done = self.sync.add(name, ns, value)
         if done is not None:
             self.answer(ns, done)
+        elif self.sync.all_came(ns):  # complete but for rejected messages
+            self._grace(ns)
+
+    def _grace(self, ns: int) -> None:
+        timers: dict[int, Any] = self.__dict__.setdefault("_grace_timers", {})
+        if ns in timers:
+            return
+
+        def expire() -> None:
+            timer = timers.pop(ns, None)
+            if timer is not None:
+                timer.cancel()
+                self.destroy_timer(timer)
+            done = self.sync.complete_rejected(ns)
+            if done is not None:
+                self.answer(ns, done)
+
+        timers[ns] = self.create_timer(REJECT_GRACE_S, expire, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def answer(self, ns: int, inputs: dict[str, Any]) -> None:
         """Answer tick ``ns`` [ns] from its complete ``inputs`` (by name)."""
@@ -113,8 +211,7 @@ class LockstepNode(ArtvehNode):
     def on_joint_states(self, msg: JointState) -> None:
         """Add the articulation of a joint state to its tick, or reject the message."""
         gamma = self.checked(joint_articulation(msg), "joint state without a finite 'articulation' position")
-        if gamma is not None:
-            self.add_input("joint", stamp_to_ns(msg.header.stamp), gamma)
+        self.add_input("joint", stamp_to_ns(msg.header.stamp), gamma)
 
 
 class _StopSignals:
@@ -140,6 +237,28 @@ class _StopSignals:
         self._previous.clear()
 
 
+def _die_with_parent() -> None:
+    """Under a supervisor (``ARTVEH_PARENT_DEATH_SIGNAL`` set), ask the kernel for that signal
+    when the parent dies, and exit at once if the supervisor is already gone.
+
+    The supervisor sets the same for its direct child before exec; doing it here too covers
+    a wrapper in between (``ros2 run`` starts the executable as its own child).
+    """
+    sig = os.environ.get(PARENT_DEATH_ENV)
+    if not sig:
+        return
+    with contextlib.suppress(OSError, AttributeError, ValueError):
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
+    supervisor = os.environ.get(SUPERVISOR_ENV, "")
+    if supervisor.isdigit():
+        try:
+            os.kill(int(supervisor), 0)
+        except ProcessLookupError:
+            os._exit(1)
+        except PermissionError:
+            pass
+
+
 def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None, *,
              graceful_stop: bool = False) -> None:
     """Create a node and spin it until SIGINT/SIGTERM or shutdown.
@@ -157,6 +276,7 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             and :meth:`ArtvehNode.finish` runs (the recorder drains its queues there); a
             second signal cuts it short.
     """
+    _die_with_parent()
     stop = _StopSignals() if graceful_stop else None
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if stop else None)
     node = None
@@ -183,6 +303,11 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         raise SystemExit(EXIT_INVALID) from None
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # A stop signal during start-up shuts the context down under the node's constructor,
+        # which then fails on it: that is a stop, not an error (no traceback in the log).
+        if rclpy.ok() and not (stop is not None and stop.requested):
+            raise
     finally:
         if executor is not None:
             executor.shutdown()

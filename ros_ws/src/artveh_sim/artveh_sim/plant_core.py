@@ -3,8 +3,13 @@
 One call of :meth:`PlantSimulator.advance` integrates one control period with the commanded
 articulation rate held, in ``sim_step`` RK4 sub-steps. Speed follows the scenario's schedule
 and the slip angles its slip model (both exogenous, as in the thesis). The articulation
-angle saturates at ``max_articulation`` and the rate at ``max_articulation_rate`` (where
-set); each body's footprint is checked against the obstacles after every tick.
+angle saturates at ``max_articulation`` and the rate, on every command, at
+``max_articulation_rate`` when the scenario sets one, and always at the physical default
+``VehicleParams.full_range_rate`` = 2 max_articulation / control_period (the articulation's
+whole range in one period: no controller here commands more, since each saturates
+``|gamma + Ts gamma_dot| <= max_articulation``; a command beyond it by more than the rounding
+tolerance ``RATE_TOLERANCE`` is clamped, so a valid run is never changed by it). Each body's
+footprint is checked against the obstacles after every tick.
 
 Time is kept as integer nanoseconds, ``t_k = k * round(control_period * 1e9)``, so every
 node derives the same stamps.
@@ -21,6 +26,7 @@ from numpy.typing import NDArray
 
 from artveh_model.footprint import body_polygons
 from artveh_model.kinematics import derivative_slip, integrate_held_rate
+from artveh_model.plausibility import RATE_TOLERANCE
 from artveh_model.scenario import Scenario
 from artveh_model.stamps import NS_PER_S
 
@@ -80,6 +86,8 @@ class PlantSimulator:
         self.tick = 0
         self.state = scenario.initial_state().astype(float)
         self.gamma_dot = 0.0
+        self.full_range_rate = self.params.full_range_rate(scenario.control_period)
+        self.limited = 0  # commands clamped to a rate bound so far
         self.collided_ever = False
         self.first_collision_ns: int | None = None
         self._stop_reason: str | None = None
@@ -121,9 +129,15 @@ class PlantSimulator:
         return "duration" if self.stamp_ns >= self.duration_ns else ""
 
     def _limit_rate(self, gamma_dot: float) -> float:
+        asked = gamma_dot
         rate_max = self.params.max_articulation_rate
         if rate_max is not None:
             gamma_dot = min(max(gamma_dot, -rate_max), rate_max)
+        full = self.full_range_rate
+        if abs(gamma_dot) > full * (1.0 + RATE_TOLERANCE):
+            gamma_dot = math.copysign(full, gamma_dot)
+        if gamma_dot != asked:
+            self.limited += 1
         return gamma_dot
 
     def advance(self, gamma_dot: float, speed_override: float | None = None) -> Measurement:

@@ -8,6 +8,16 @@ node that falls behind loses ticks once its input queue overflows); it re-publis
 after ``resend_timeout`` wall seconds without them. Realtime:
 it advances on a wall timer with the latest command, holding a stale command for
 ``hold_timeout`` and then stopping the vehicle (articulation rate and speed zero).
+
+Commands: one without a finite ``articulation`` velocity, or beyond the physical bound
+2 max_articulation / control_period (``artveh_model.plausibility.Bounds.check_command``), is
+rejected (counted as ``rejected_commands``, never applied: in lockstep the tick waits for a
+plausible command); every applied one is clamped to the rate limit and the articulation to
+``max_articulation`` (``PlantSimulator``). A gate message stamped after the current tick is
+from the future and ignored, and so is a command stamped after the current tick (both
+counted as ``rejected_inputs``). When the MPC's diagnostics stamped t_k
+say ``stop_requested`` (its fallback ladder gave up), the plant stops the vehicle: the run
+ends at tick k+1 with end reason ``stop_requested``.
 """
 
 from __future__ import annotations
@@ -21,12 +31,13 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, LaserScan
 from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
-from artveh_model.diagnostics import PLANNER, PLANT
+from artveh_model.diagnostics import MPC, PLANNER, PLANT
 from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
@@ -68,6 +79,8 @@ class PlantNode(ArtvehNode):
             raise ArtvehError("parameter scenario_file is required")
         self.scenario = load_scenario(path)
         self.sim = PlantSimulator(self.scenario)
+        self.rejected_inputs = 0  # gate messages from the future
+        self.stop_at_ns: int | None = None  # the MPC asked for a stop: end at this tick
 
         self.pub_clock = self.create_publisher(Clock, "/clock", STATE_QOS)
         self.pub_slip = self.create_publisher(Vector3Stamped, "vehicle/slip", STATE_QOS)
@@ -87,6 +100,9 @@ class PlantNode(ArtvehNode):
                 self.create_subscription(_GATE_TYPES[topic], relative_topic(topic),
                                          lambda data, t=topic: self._on_gate(t, cdr_leading_stamp_ns(data)),
                                          STATE_QOS, raw=True)
+        # Raw: only a status that says "true" somewhere (stop_requested, or a switch) is decoded.
+        self.create_subscription(DiagnosticArray, relative_topic(MPC.topic), self._on_mpc_diagnostics, STATE_QOS,
+                                 raw=True)
         # A latched topic rather than a service: it works under every executor (services do
         # not under rclpy 7.1.6's EventsExecutor) and a start sent early is not lost.
         self.create_subscription(Empty, "plant/start", self._on_start, LATCHED_QOS)
@@ -118,18 +134,28 @@ class PlantNode(ArtvehNode):
         except (ValueError, IndexError):
             self.reject("a command without an 'articulation' velocity")
             return
-        if not all_finite([rate]):
-            self.reject(f"a non-finite command ({rate})")
+        bounds = self.bounds
+        problem = bounds.check_command(rate) if bounds is not None else (
+            None if all_finite([rate]) else f"a non-finite command ({rate})")
+        if problem is not None:
+            self.reject(problem)
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        if self.started and ns > self.sim.stamp_ns:
+            self._reject_input(f"a command stamped {ns * 1e-9:.3f} s, after the current tick (from the future)")
             return
         self.latest_cmd, self.latest_cmd_wall = rate, time.monotonic()
         if self.realtime or not self.started or self.sim.finished:
             return
-        if stamp_to_ns(msg.header.stamp) != self.sim.stamp_ns:
+        if ns != self.sim.stamp_ns:
             return  # an answer to another tick (late duplicate)
         self.cmd_for_tick = rate
         self._advance_if_answered()
 
     def _on_gate(self, topic: str, ns: int | None) -> None:
+        if ns is not None and ns > self.sim.stamp_ns:
+            self._reject_input(f"{topic} stamped {ns * 1e-9:.3f} s, after the current tick (from the future)")
+            return
         if ns is not None and ns > self.gate_seen_ns[topic]:
             self.gate_seen_ns[topic] = ns
             self._advance_if_answered()
@@ -147,6 +173,35 @@ class PlantNode(ArtvehNode):
             return
         self._on_gate("/planner/status", ns)
 
+    def _reject_input(self, what: str) -> None:
+        """A message from the future (a command or a gate message): counted apart from the
+        rejected commands, as ``rejected_inputs``."""
+        self.rejected_inputs += 1
+        self.last_rejection = what
+        self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
+
+    def _on_mpc_diagnostics(self, data: bytes) -> None:
+        if b"true" not in data:
+            return
+        msg = deserialize_message(data, DiagnosticArray)
+        if not any(MPC.decode_status(st).get("stop_requested") is True
+                   for st in msg.status if st.name == MPC.status_name):
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        if not self.started or self.sim.finished or ns > self.sim.stamp_ns:
+            return
+        # The command of tick k is applied (it arrived before its diagnostics); the vehicle
+        # stops at tick k+1, whichever of the two the plant happened to take first.
+        self.stop_at_ns = ns + self.sim.period_ns
+        self._stop_if_requested()
+
+    def _stop_if_requested(self) -> None:
+        if self.stop_at_ns is None or self.sim.finished or self.sim.stamp_ns < self.stop_at_ns:
+            return
+        self.get_logger().warn(f"t={self.sim.stamp_ns * 1e-9:.1f} s: the MPC requested a stop: stopping the vehicle")
+        self.sim.stop("stop_requested")
+        self.pub_diag.publish(self._diagnostics(self.sim.measurement, set_stamp(Time(), self.sim.stamp_ns)))
+
     def _advance_if_answered(self) -> None:
         """Lockstep: advance once the command and every gate topic have answered this tick."""
         if self.cmd_for_tick is None or self.realtime or not self.started or self.sim.finished:
@@ -157,6 +212,7 @@ class PlantNode(ArtvehNode):
         rate, self.cmd_for_tick = self.cmd_for_tick, None
         self.sim.advance(rate)
         self._publish_state()
+        self._stop_if_requested()
 
     def _on_timer(self) -> None:
         if not self.started:
@@ -183,6 +239,7 @@ class PlantNode(ArtvehNode):
             self.stopped = True
             self.sim.advance(0.0, speed_override=0.0)
         self._publish_state()
+        self._stop_if_requested()
 
     # ------------------------------------------------------------------ publishing
     def _publish_state(self) -> None:
@@ -228,11 +285,19 @@ class PlantNode(ArtvehNode):
             level, message = DiagnosticStatus.OK, f"finished: {self.sim.end_reason}"
         else:
             level, message = DiagnosticStatus.OK, "running"
-        return diagnostic_array(stamp, PLANT, {
+        values = {
             "tick": m.tick, "collision": m.collision, "collided_ever": self.sim.collided_ever,
             "clearance_front": m.clearance_front, "clearance_rear": m.clearance_rear,
             "finished": self.sim.finished, "end": self.sim.end_reason, "rejected_commands": self.rejected,
-        }, level=level, message=message, hardware_id="artveh_sim")
+        }
+        # Present only once there is something to say (a valid run's messages stay as they were).
+        if self.sim.limited:
+            values["limited_commands"] = self.sim.limited
+        if self.rejected_inputs:
+            values["rejected_inputs"] = self.rejected_inputs
+        if self.last_rejection:
+            values["last_rejection"] = self.last_rejection
+        return diagnostic_array(stamp, PLANT, values, level=level, message=message, hardware_id="artveh_sim")
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_sim plant``."""

@@ -6,7 +6,10 @@ with a log time of simulation time. It publishes only its own ``recorder/status`
 
 Parameters (all read-only, read once at start):
     output_dir (string, required): the bag directory; it must not exist or be empty
-        (else an error and exit code 2).
+        (else an error and exit code 2), but for the names of ``keep_files``.
+    keep_files (string array, default none): names that may be in output_dir already
+        (``run_scenario`` writes the run's ``scenario.yaml``, ``logs/`` and ``summary.json``
+        there before the recorder starts, so that every exit path leaves them with the bag).
     scenario_file (string, default ""): a scenario YAML attached to the bag as
         ``scenario.yaml``, with an MCAP metadata record ``artveh`` {name, seed, scenario_file}.
     seed (integer, default -1): the run's effective seed when it differs from the file's
@@ -64,6 +67,7 @@ from typing import Any
 
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -155,13 +159,16 @@ class Recorder(ArtvehNode):
         entries = list(declare(self, "topics", list(RECORDED),
                                "topics to record: names of the table, or /name:pkg/msg/Type"))
         flush = float(declare(self, "flush_interval", 0.5, "longest wall time data stays in memory [s]"))
+        keep = [k for k in self.declare_parameter("keep_files", [""], ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
+            description="names that may already be in output_dir (the run's own files)")).value if k]
         if not out:
             raise RecorderError("output_dir: required")
         topics = parse_topics(entries)
         classes = {t: _msg_class(typ) for t, typ in topics.items()}
         scenario_text = self._scenario_text(scenario_file, seed)
         try:
-            self.writer = Rosbag2McapWriter(out, flush_interval=flush)
+            self.writer = Rosbag2McapWriter(out, keep=keep, flush_interval=flush)
             self.writer.open()
         except BagWriterError as exc:
             raise RecorderError(f"output_dir: {exc}") from None

@@ -117,7 +117,7 @@ def test_reader_gives_what_the_mcap_library_gives(tmp_path: Path) -> None:
     assert len(want) == 400
 
 
-def test_a_damaged_chunk_is_dropped_whole(tmp_path: Path) -> None:
+def test_a_damaged_chunk_is_dropped_whole_and_the_rest_is_read(tmp_path: Path) -> None:
     from mcap.reader import make_reader
 
     m = Msgs()
@@ -139,5 +139,7 @@ def test_a_damaged_chunk_is_dropped_whole(tmp_path: Path) -> None:
     raw = read_raw_bag(tmp_path / "b")
     ts = jazzy_typestore()
     values = [ts.deserialize_cdr(x.data, "std_msgs/msg/Int32").data for x in raw.messages]
-    assert values == list(range(10))  # the first chunk only: nothing of the damaged one, nothing after it
-    assert not raw.complete and any("damaged" in p for p in raw.problems)
+    # Nothing of the damaged chunk; the chunks before and after it (issue 12: the reader
+    # used to stop at the damaged chunk and lose every intact one after it).
+    assert values == list(range(10)) + list(range(20, 30))
+    assert not raw.complete and any("damaged" in p and "skipped" in p for p in raw.problems)

@@ -136,3 +136,23 @@ def test_stop_ends_the_run_at_the_current_tick_with_its_reason():
     assert sim.finished and sim.end_reason == "unreachable" and sim.tick == 1
     sim.stop("other")  # a finished run keeps its first reason
     assert sim.end_reason == "unreachable"
+
+
+def test_every_command_is_held_to_the_physical_rate_bound():
+    """Without max_articulation_rate the plant clamps at 2 gmax / Ts (issue 12: a 1e300 command
+    took gamma from 0.03 to the limit in one tick); a command at the bound passes untouched."""
+    sim = PlantSimulator(_scenario(initial={"x": 0.0, "y": 0.0, "heading": 0.0, "articulation": -0.785}))
+    full = 2 * 0.785 / 0.2
+    m = sim.advance(1e300)
+    assert m.gamma_dot == pytest.approx(full) and sim.limited == 1
+    assert m.state[3] == pytest.approx(0.785)  # the whole range in one period, not beyond
+    sim2 = PlantSimulator(_scenario(initial={"x": 0.0, "y": 0.0, "heading": 0.0, "articulation": -0.785}))
+    m2 = sim2.advance(full)
+    assert sim2.limited == 0 and m2.gamma_dot == m.gamma_dot and np.array_equal(m2.state, m.state)
+
+
+def test_a_scenario_rate_bound_is_kept_and_counted():
+    sim = PlantSimulator(_scenario(vehicle={"front_length": 0.6, "rear_length": 0.8, "width": 0.58,
+                                            "max_articulation": 0.785, "max_articulation_rate": 0.2}))
+    assert sim.advance(-3.0).gamma_dot == pytest.approx(-0.2) and sim.limited == 1
+    assert sim.advance(0.1).gamma_dot == pytest.approx(0.1) and sim.limited == 1

@@ -18,7 +18,7 @@ Conventions chosen here (thesis-independent):
 """
 from __future__ import annotations
 
-from .loading import load_scenario, parse_scenario
+from .loading import load_scenario, parse_scenario, read_scenario_data
 from .model import Scenario
 from .sections import (
     CircleObstacle,
@@ -59,4 +59,5 @@ __all__ = [
     "ControllerConfig",
     "load_scenario",
     "parse_scenario",
+    "read_scenario_data",
 ]

@@ -6,6 +6,8 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
+from .limits import MAX_COORD, MAX_POINTS
+
 _HALF_PI = math.pi / 2.0
 _TWO_PI = 2.0 * math.pi
 # Tolerance of "control_period is an integer multiple of sim_step" [s].
@@ -38,7 +40,10 @@ def _tuple_to_list(v: Any) -> Any:
 
 _Seq = BeforeValidator(_tuple_to_list)
 
-Point2 = Annotated[list[float], _Seq, Field(min_length=2, max_length=2, description="[x, y] in m")]
+Coordinate = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD)]
+Point2 = Annotated[list[Coordinate], _Seq, Field(min_length=2, max_length=2, description="[x, y] in m")]
+#: A list of points (a polygon, a wall, a waypoint path), at most ``MAX_POINTS`` of them.
+Points = Annotated[list[Point2], _Seq, Field(max_length=MAX_POINTS)]
 
 
 def _check_schedule(points: list[Any], what: str) -> None:

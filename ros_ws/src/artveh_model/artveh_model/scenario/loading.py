@@ -1,6 +1,8 @@
-"""Loading a scenario file: YAML with unique keys, one-line errors with the key path."""
+"""Loading a scenario file: YAML 1.2 with unique keys, one-line errors with the key path."""
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -10,6 +12,7 @@ from pydantic import ValidationError
 
 from ..errors import ScenarioError
 from ._base import _KeyedError
+from .limits import MAX_FILE_BYTES
 from .model import Scenario
 
 
@@ -70,8 +73,40 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
         raise ScenarioError(_format_validation_error(source, exc)) from None
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that rejects duplicate mapping keys (PyYAML silently keeps the last)."""
+# YAML 1.2 core schema scalars (PyYAML resolves YAML 1.1: ``1e12`` without a dot is a string
+# there, ``010`` octal, ``yes`` a boolean, ``1:30`` sexagesimal). The patterns are the spec's.
+_INT_RE = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+_FLOAT_RE = re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+                       r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
+_BOOL_RE = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_NULL_RE = re.compile(r"^(?:~|null|Null|NULL|)$")
+
+
+class _Yaml12Resolver(yaml.resolver.BaseResolver):
+    """Implicit tags of the YAML 1.2 core schema."""
+
+
+for _tag, _regexp, _first in (
+    ("tag:yaml.org,2002:bool", _BOOL_RE, "tTfF"),
+    ("tag:yaml.org,2002:int", _INT_RE, "-+0123456789"),
+    ("tag:yaml.org,2002:float", _FLOAT_RE, "-+0123456789."),
+    ("tag:yaml.org,2002:null", _NULL_RE, ["~", "n", "N", ""]),
+):
+    _Yaml12Resolver.add_implicit_resolver(_tag, _regexp, list(_first))
+
+
+class _UniqueKeyLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml.composer.Composer,
+                       yaml.constructor.SafeConstructor, _Yaml12Resolver):
+    """A safe loader with YAML 1.2 core scalars that rejects duplicate mapping keys (PyYAML
+    silently keeps the last)."""
+
+    def __init__(self, stream: str) -> None:
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+        yaml.composer.Composer.__init__(self)
+        yaml.constructor.SafeConstructor.__init__(self)
+        _Yaml12Resolver.__init__(self)
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
@@ -79,7 +114,12 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
     out: dict[Any, Any] = {}
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=deep)
-        if key in out:
+        try:
+            seen = key in out
+        except TypeError:  # an unhashable key (a list or mapping as a key)
+            raise yaml.constructor.ConstructorError(
+                None, None, "a key must be a plain value", key_node.start_mark) from None
+        if seen:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark
             )
@@ -87,7 +127,60 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
     return out
 
 
+def _construct_int(loader: _UniqueKeyLoader, node: yaml.ScalarNode) -> int:
+    text = str(loader.construct_scalar(node))
+    if text.startswith("0o"):
+        return int(text[2:], 8)
+    if text.startswith("0x"):
+        return int(text[2:], 16)
+    return int(text, 10)  # YAML 1.2: a leading zero is decimal
+
+
+def _construct_float(loader: _UniqueKeyLoader, node: yaml.ScalarNode) -> float:
+    text = str(loader.construct_scalar(node)).lower()
+    if text.endswith(".inf"):
+        return -math.inf if text.startswith("-") else math.inf
+    if text == ".nan":
+        return math.nan
+    return float(text)
+
+
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:float", _construct_float)
+
+
+def read_scenario_data(path: str | Path) -> Any:
+    """The data of a scenario file, read as every artveh process reads it (not validated).
+
+    YAML 1.2 core scalars (``1e12`` is a number), unique keys, at most
+    :data:`~.limits.MAX_FILE_BYTES` bytes.
+
+    Raises:
+        ScenarioError: One line for a missing, unreadable, oversized or malformed file.
+    """
+    p = Path(path)
+    source = str(path)
+    try:
+        if p.is_dir():
+            raise ScenarioError(f"{source}: <file>: is a directory, not a scenario file")
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(f"{source}: <file>: {size} bytes, more than the {MAX_FILE_BYTES} a scenario may have")
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{source}: <file>: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(" ".join(f"{source}: <file>: cannot read: {exc}".splitlines())) from None
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeConstructor loader
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        where = f"line {mark.line + 1} column {mark.column + 1}: " if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(" ".join(f"{source}: <yaml>: {where}{problem}".splitlines())) from None
+    except RecursionError:  # deeply nested flow collections
+        raise ScenarioError(f"{source}: <yaml>: nested too deeply") from None
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -100,23 +193,8 @@ def load_scenario(path: str | Path) -> Scenario:
         The validated :class:`Scenario`.
 
     Raises:
-        ScenarioError: One line ``"<file>: <key.path>: <problem>"`` for a missing or
-            unreadable file (key ``<file>``), a YAML error (key ``<yaml>``, with line and
-            column), or any schema problem.
+        ScenarioError: One line ``"<file>: <key.path>: <problem>"`` for a missing,
+            unreadable or oversized file or a directory (key ``<file>``), a YAML error (key
+            ``<yaml>``, with line and column), or any schema problem.
     """
-    p = Path(path)
-    source = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{source}: <file>: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{source}: <file>: cannot read: {exc}") from None
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        where = f"line {mark.line + 1} column {mark.column + 1}: " if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(" ".join(f"{source}: <yaml>: {where}{problem}".splitlines())) from None
-    return parse_scenario(data, source)
+    return parse_scenario(read_scenario_data(path), str(path))

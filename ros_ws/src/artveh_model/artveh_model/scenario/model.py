@@ -11,6 +11,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ..errors import ModelError
+from ..footprint import body_polygons
 from ..params import VehicleParams
 from ..schedule import PiecewiseConstant
 from ..slip import (
@@ -21,6 +22,7 @@ from ..slip import (
     SlipSource,
     TerrainSlip,
 )
+from . import limits as L
 from ._base import _MULTIPLE_TOL, _TWO_PI, _check_schedule, _KeyedError, _Model, _Seq
 from .sections import (
     CircleObstacle,
@@ -45,14 +47,19 @@ class Scenario(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    name: str = Field(min_length=1, description="scenario name, non-empty")
-    description: str = Field("", description="free text")
-    duration: float = Field(gt=0, description="simulated time, upper bound [s]")
-    seed: int = Field(0, ge=0, description="random seed (sensor noise etc.)")
+    name: str = Field(min_length=1, max_length=L.MAX_NAME, pattern=r"^[A-Za-z0-9_.+-]+$",
+                      description="scenario name, non-empty: letters, digits and _ . + - "
+                      "(it names the output directory)")
+    description: str = Field("", max_length=L.MAX_TEXT, description="free text")
+    duration: float = Field(gt=0, le=L.MAX_DURATION, description="simulated time, upper bound [s]; at most "
+                            f"{L.MAX_TICKS} control periods")
+    seed: int = Field(0, ge=0, le=L.MAX_SEED, description="random seed (sensor noise etc.)")
     control_period: float = Field(
-        0.2, gt=0, description="Ts of planner, converter and MPC [s]; integer multiple of sim_step"
+        0.2, ge=L.MIN_PERIOD, le=L.MAX_PERIOD,
+        description=f"Ts of planner, converter and MPC [s]; integer multiple of sim_step, "
+        f"at most {L.MAX_SUBSTEPS} of them"
     )
-    sim_step: float = Field(0.01, gt=0, description="plant integration step [s]")
+    sim_step: float = Field(0.01, ge=L.MIN_SIM_STEP, le=L.MAX_PERIOD, description="plant integration step [s]")
     vehicle: VehicleConfig = Field(default_factory=VehicleConfig, description="geometry, limits")
     initial: InitialConfig = Field(default_factory=InitialConfig, description="initial state")
     speed: SpeedSpec = Field(description="front speed [m/s]: a constant or a list of {t, v}")
@@ -62,7 +69,8 @@ class Scenario(_Model):
     )
     goal: GoalConfig | None = Field(None, description="navigation goal, instead of a reference")
     obstacles: Annotated[list[ObstacleSpec], _Seq] = Field(
-        default_factory=list, description="static obstacles: circle, polygon or wall"
+        default_factory=list, max_length=L.MAX_OBSTACLES,
+        description=f"static obstacles: circle, polygon or wall; at most {L.MAX_TOTAL_VERTICES} vertices in all"
     )
     sensor: SensorConfig = Field(default_factory=SensorConfig, description="range sensor")
     planner: PlannerConfig = Field(default_factory=PlannerConfig, description="planner settings")
@@ -95,6 +103,11 @@ class Scenario(_Model):
                 f"must be an integer multiple of sim_step ({self.sim_step!r}), "
                 f"got {self.control_period!r}",
             )
+        if k > L.MAX_SUBSTEPS:
+            raise _KeyedError(("sim_step",), f"control_period / sim_step = {k} sub-steps, more than {L.MAX_SUBSTEPS}")
+        ticks = self.duration / self.control_period
+        if ticks > L.MAX_TICKS:
+            raise _KeyedError(("duration",), f"{ticks:.0f} control periods, more than {L.MAX_TICKS}")
         if abs(self.initial.articulation) > self.vehicle.max_articulation:
             raise _KeyedError(
                 ("initial", "articulation"),
@@ -108,7 +121,38 @@ class Scenario(_Model):
                 ("controller", "type"),
                 f"type '{self.controller.type}' needs a reference or a goal",
             )
+        self._check_open_loop_rate()
+        self._check_geometry()
         return self
+
+    def _check_open_loop_rate(self) -> None:
+        """An open-loop rate the plant would refuse (:meth:`VehicleParams.full_range_rate`)."""
+        rate = self.controller.articulation_rate
+        if rate is None:
+            return
+        limit = self.vehicle_params().full_range_rate(self.control_period)
+        values = [(("controller", "articulation_rate"), rate)] if not isinstance(rate, list) else \
+            [(("controller", "articulation_rate", i, "value"), p.value) for i, p in enumerate(rate)]
+        for key, v in values:
+            if abs(v) > limit:
+                raise _KeyedError(key, f"|{v!r}| rad/s exceeds 2 max_articulation / control_period = {limit:.6g} "
+                                       "(the articulation's whole range in one period)")
+
+    def _check_geometry(self) -> None:
+        """Sizes that fit in memory; the vehicle starts clear of every obstacle and the goal is outside them."""
+        vertices = sum(len(ob.points) for ob in self.obstacles if not isinstance(ob, CircleObstacle))
+        if vertices > L.MAX_TOTAL_VERTICES:
+            raise _KeyedError(("obstacles",), f"{vertices} vertices in all, more than {L.MAX_TOTAL_VERTICES}")
+        if not self.obstacles:
+            return
+        front, rear = body_polygons(self.initial_state(), self.vehicle_params())
+        start = front.union(rear)
+        goal = Point(self.goal.x, self.goal.y) if self.goal is not None else None
+        for i, geom in enumerate(self.obstacle_geometries()):
+            if start.intersects(geom):
+                raise _KeyedError(("initial",), f"the vehicle's footprint at the start overlaps obstacles.{i}")
+            if goal is not None and geom.intersects(goal):
+                raise _KeyedError(("goal",), f"the goal lies inside (or on) obstacles.{i}: it can never be reached")
 
     # ------------------------------------------------------------------ conversions
 

@@ -13,12 +13,14 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-from shapely.geometry import Polygon
+from shapely.geometry import LineString, Polygon
 
+from . import limits as L
 from ._base import (
     _HALF_PI,
     _TWO_PI,
     Point2,
+    Points,
     _check_distinct_consecutive,
     _check_schedule,
     _KeyedError,
@@ -32,14 +34,18 @@ class VehicleConfig(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    front_length: float = Field(0.6, gt=0, description="l1: front body centre P1 to joint [m]")
-    rear_length: float = Field(0.8, gt=0, description="l2: joint to rear body centre P2 [m]")
-    width: float = Field(0.58, gt=0, description="body width W [m] (footprints, collisions)")
+    front_length: float = Field(0.6, ge=L.MIN_SIZE, le=L.MAX_BODY_LENGTH,
+        description="l1: front body centre P1 to joint [m]")
+    rear_length: float = Field(0.8, ge=L.MIN_SIZE, le=L.MAX_BODY_LENGTH,
+        description="l2: joint to rear body centre P2 [m]")
+    width: float = Field(0.58, ge=L.MIN_SIZE, le=L.MAX_BODY_LENGTH,
+        description="body width W [m] (footprints, collisions)")
     max_articulation: float = Field(
         0.785, gt=0, lt=_HALF_PI, description="bound on |gamma| [rad], < pi/2"
     )
     max_articulation_rate: float | None = Field(
-        None, gt=0, description="bound on |gamma_dot| [rad/s]; null: no bound"
+        None, gt=0, le=L.MAX_RATE, description="bound on |gamma_dot| [rad/s]; null: the plant's physical default "
+        "2 max_articulation / control_period (artveh_model.plausibility.articulation_rate_limit)"
     )
 
 
@@ -48,11 +54,11 @@ class InitialConfig(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    x: float = Field(0.0, description="x1 of P1 [m], map frame")
-    y: float = Field(0.0, description="y1 of P1 [m], map frame")
-    heading: float = Field(0.0, description="theta1 [rad], counter-clockwise from +x")
+    x: float = Field(0.0, ge=-L.MAX_COORD, le=L.MAX_COORD, description="x1 of P1 [m], map frame")
+    y: float = Field(0.0, ge=-L.MAX_COORD, le=L.MAX_COORD, description="y1 of P1 [m], map frame")
+    heading: float = Field(0.0, ge=-4 * math.pi, le=4 * math.pi, description="theta1 [rad], counter-clockwise from +x")
     articulation: float = Field(
-        0.0, description="gamma = theta1 - theta2 [rad], |gamma| <= vehicle.max_articulation"
+        0.0, gt=-_HALF_PI, lt=_HALF_PI, description="gamma = theta1 - theta2 [rad], |gamma| <= vehicle.max_articulation"
     )
 
 
@@ -64,8 +70,8 @@ class SpeedPoint(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    t: float = Field(ge=0, description="time from which v holds [s]")
-    v: float = Field(ge=0, description="front speed [m/s], >= 0")
+    t: float = Field(ge=0, le=L.MAX_DURATION, description="time from which v holds [s]")
+    v: float = Field(ge=0, le=L.MAX_SPEED, description="front speed [m/s], >= 0")
 
 
 class ValuePoint(_Model):
@@ -73,8 +79,8 @@ class ValuePoint(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    t: float = Field(ge=0, description="time from which value holds [s]")
-    value: float = Field(description="value from t on (rad for slip, rad/s for a rate)")
+    t: float = Field(ge=0, le=L.MAX_DURATION, description="time from which value holds [s]")
+    value: float = Field(ge=-L.MAX_RATE, le=L.MAX_RATE, description="value from t on (rad for slip, rad/s for a rate)")
 
 
 class SlipRegion(_Model):
@@ -82,7 +88,7 @@ class SlipRegion(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    points: Annotated[list[Point2], _Seq] = Field(
+    points: Points = Field(
         min_length=3, description="polygon vertices [[x, y], ...] [m], a valid simple polygon"
     )
     value: float = Field(gt=-_HALF_PI, lt=_HALF_PI, description="slip inside the region [rad]")
@@ -90,7 +96,8 @@ class SlipRegion(_Model):
     @field_validator("points")
     @classmethod
     def _valid_polygon(cls, pts: list[list[float]]) -> list[list[float]]:
-        if not Polygon(pts).is_valid:
+        poly = Polygon(pts)
+        if not poly.is_valid or not poly.exterior.is_simple:
             raise ValueError("points do not form a valid polygon (self-intersecting or degenerate)")
         return pts
 
@@ -100,7 +107,8 @@ class TerrainSlipSpec(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    regions: Annotated[list[SlipRegion], _Seq] = Field(min_length=1, description="regions in priority order")
+    regions: Annotated[list[SlipRegion], _Seq] = Field(
+        min_length=1, max_length=L.MAX_REGIONS, description="regions in priority order")
     default: float = Field(0.0, gt=-_HALF_PI, lt=_HALF_PI, description="slip elsewhere [rad]")
 
 
@@ -130,7 +138,7 @@ def _slip_kind(v: Any) -> str | None:
 _SLIP_SHAPES = "a number [rad], a list of {t, value} or {regions: [...], default}"
 
 SlipConstant = Annotated[float, Field(gt=-_HALF_PI, lt=_HALF_PI)]
-SlipSchedule = Annotated[list[ValuePoint], _Seq, Field(min_length=1)]
+SlipSchedule = Annotated[list[ValuePoint], _Seq, Field(min_length=1, max_length=L.MAX_BREAKPOINTS)]
 
 FrontSlipSpec = Annotated[
     Annotated[SlipConstant, Tag("#constant")]
@@ -190,8 +198,9 @@ def _speed_kind(v: Any) -> str | None:
 
 
 SpeedSpec = Annotated[
-    Annotated[Annotated[float, Field(ge=0)], Tag("#constant")]
-    | Annotated[Annotated[list[SpeedPoint], _Seq, Field(min_length=1)], Tag("#schedule")],
+    Annotated[Annotated[float, Field(ge=0, le=L.MAX_SPEED)], Tag("#constant")]
+    | Annotated[Annotated[list[SpeedPoint], _Seq, Field(min_length=1, max_length=L.MAX_BREAKPOINTS)],
+                Tag("#schedule")],
     Discriminator(
         _speed_kind,
         custom_error_type="speed_shape",
@@ -200,8 +209,9 @@ SpeedSpec = Annotated[
 ]
 
 RateSpec = Annotated[
-    Annotated[float, Tag("#constant")]
-    | Annotated[Annotated[list[ValuePoint], _Seq, Field(min_length=1)], Tag("#schedule")],
+    Annotated[Annotated[float, Field(ge=-L.MAX_RATE, le=L.MAX_RATE)], Tag("#constant")]
+    | Annotated[Annotated[list[ValuePoint], _Seq, Field(min_length=1, max_length=L.MAX_BREAKPOINTS)],
+                Tag("#schedule")],
     Discriminator(
         _speed_kind,
         custom_error_type="rate_shape",
@@ -219,7 +229,7 @@ class CircleReference(_Model):
 
     type: Literal["circle"] = Field(description="'circle'")
     center: Point2 = Field(description="centre [x, y] [m]")
-    radius: float = Field(gt=0, description="radius [m]")
+    radius: float = Field(ge=L.MIN_SIZE, le=L.MAX_RADIUS, description="radius [m]")
     direction: Literal["ccw", "cw"] = Field(
         "ccw", description="travel direction: ccw (counter-clockwise) or cw"
     )
@@ -231,7 +241,7 @@ class WaypointsReference(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["waypoints"] = Field(description="'waypoints'")
-    points: Annotated[list[Point2], _Seq] = Field(
+    points: Points = Field(
         min_length=2, description="[[x, y], ...] [m], consecutive points distinct"
     )
     closed: bool = Field(False, description="true: the path returns from the last point to the first")
@@ -271,9 +281,9 @@ class GoalConfig(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    x: float = Field(description="goal x [m]")
-    y: float = Field(description="goal y [m]")
-    tolerance: float = Field(0.5, gt=0, description="reached when |P1 - goal| <= tolerance [m]: "
+    x: float = Field(ge=-L.MAX_COORD, le=L.MAX_COORD, description="goal x [m]")
+    y: float = Field(ge=-L.MAX_COORD, le=L.MAX_COORD, description="goal y [m]")
+    tolerance: float = Field(0.5, gt=0, le=L.MAX_DISTANCE, description="reached when |P1 - goal| <= tolerance [m]: "
                              "the plant ends the run at the first such tick")
 
 
@@ -287,7 +297,7 @@ class CircleObstacle(_Model):
 
     type: Literal["circle"] = Field(description="'circle'")
     center: Point2 = Field(description="centre [x, y] [m]")
-    radius: float = Field(gt=0, description="radius [m]")
+    radius: float = Field(ge=L.MIN_SIZE, le=L.MAX_RADIUS, description="radius [m]")
 
 
 class PolygonObstacle(_Model):
@@ -296,7 +306,7 @@ class PolygonObstacle(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["polygon"] = Field(description="'polygon'")
-    points: Annotated[list[Point2], _Seq] = Field(
+    points: Points = Field(
         min_length=3, description="vertices [[x, y], ...] [m], a valid simple polygon"
     )
 
@@ -304,7 +314,7 @@ class PolygonObstacle(_Model):
     @classmethod
     def _valid_polygon(cls, pts: list[list[float]]) -> list[list[float]]:
         poly = Polygon(pts)
-        if not poly.is_valid or poly.area <= 0.0:
+        if not poly.is_valid or poly.area <= 0.0 or not poly.exterior.is_simple:
             raise ValueError("points do not form a valid polygon (self-intersecting or degenerate)")
         return pts
 
@@ -315,12 +325,14 @@ class WallObstacle(_Model):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     type: Literal["wall"] = Field(description="'wall'")
-    points: Annotated[list[Point2], _Seq] = Field(min_length=2, description="polyline [[x, y], ...] [m]")
+    points: Points = Field(min_length=2, description="polyline [[x, y], ...] [m], not crossing itself")
 
     @field_validator("points")
     @classmethod
     def _distinct(cls, pts: list[list[float]]) -> list[list[float]]:
         _check_distinct_consecutive(pts)
+        if not LineString(pts).is_simple:
+            raise ValueError("the wall crosses itself (a wall is a simple polyline)")
         return pts
 
 
@@ -343,13 +355,14 @@ class SensorConfig(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    range: float = Field(3.0, gt=0, description="maximum range d_obs [m]")
+    range: float = Field(3.0, gt=0, le=L.MAX_SENSOR_RANGE, description="maximum range d_obs [m]")
     fov: float = Field(
         _TWO_PI, gt=0, le=_TWO_PI + 1e-9, description="field of view, centred on theta1 [rad]"
     )
-    beams: int = Field(360, ge=1, description="number of beams over the field of view")
-    noise_std: float = Field(0.02, ge=0, description="Gaussian range noise standard deviation [m]")
-    min_range: float = Field(0.05, ge=0, description="minimum range [m], < range")
+    beams: int = Field(360, ge=1, le=L.MAX_BEAMS, description="number of beams over the field of view")
+    noise_std: float = Field(0.02, ge=0, le=L.MAX_SENSOR_RANGE,
+        description="Gaussian range noise standard deviation [m]")
+    min_range: float = Field(0.05, ge=0, le=L.MAX_SENSOR_RANGE, description="minimum range [m], < range")
 
     @model_validator(mode="after")
     def _min_below_max(self) -> SensorConfig:
@@ -365,70 +378,86 @@ class PlannerConfig(_Model):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    safe_distance: float = Field(1.0, gt=0, description="d_min: safety distance to obstacles [m]")
+    safe_distance: float = Field(1.0, gt=0, le=L.MAX_DISTANCE, description="d_min: safety distance to obstacles [m]")
     safe_angle: float = Field(
-        0.5, gt=0, description="theta_min: obstacles within +- this of the goal bearing count [rad]"
+        0.5, gt=0, le=math.pi, description="theta_min: obstacles within +- this of the goal bearing count [rad]"
     )
-    bezier_points: int = Field(4, ge=2, description="control points per Bezier smoothing window")
+    bezier_points: int = Field(4, ge=2, le=32, description="control points per Bezier smoothing window")
     update_period: float | None = Field(
-        None, gt=0, description="planner period T [s]; null: control_period"
+        None, gt=0, le=L.MAX_PERIOD, description="planner period T [s]; null: control_period"
     )
-    lookahead_steps: int = Field(12, ge=2, description="waypoints generated ahead per update")
+    lookahead_steps: int = Field(12, ge=2, le=1000, description="waypoints generated ahead per update")
     footprint_check: bool = Field(True, description="check both bodies' footprints, not only P1")
     boundary_following: bool = Field(True, description="follow obstacle boundaries when blocked")
-    cluster_radius: float = Field(0.3, gt=0, description="scan points closer than this merge [m]")
+    cluster_radius: float = Field(0.3, ge=L.MIN_SPACING, le=L.MAX_DISTANCE,
+        description="scan points closer than this merge [m]")
     # Beyond the thesis (artveh_planner.bug.config.BugPlannerConfig documents each in full).
-    footprint_clearance: float = Field(0.2, ge=0, description="required clearance of both bodies to sensed points [m]")
+    footprint_clearance: float = Field(0.2, ge=0, le=L.MAX_DISTANCE,
+        description="required clearance of both bodies to sensed points [m]")
     clearance_slack: float = Field(
-        1e-3, ge=0, description="when already closer than footprint_clearance, a plan may come this much closer [m]")
+        1e-3, ge=0, le=L.MAX_DISTANCE,
+            description="when already closer than footprint_clearance, a plan may come this much closer [m]")
     curvature_margin: float = Field(
         0.95, gt=0, le=1, description="fraction of the articulation-limit curvature the rollouts use")
     curvature_ramp: float | None = Field(
-        None, gt=0, description="travel from zero to the limit curvature [m]; null: V gmax / max_articulation_rate "
+        None, gt=0, le=L.MAX_DISTANCE,
+            description="travel from zero to the limit curvature [m]; null: V gmax / max_articulation_rate "
         "(or curvature_ramp_default without a rate bound)")
-    curvature_ramp_default: float = Field(0.25, gt=0, description="the ramp without an articulation-rate bound [m]")
-    heading_length: float = Field(0.5, gt=0, description="L_h of the heading law kappa = beta / L_h [m]")
+    curvature_ramp_default: float = Field(0.25, gt=0, le=L.MAX_DISTANCE,
+        description="the ramp without an articulation-rate bound [m]")
+    heading_length: float = Field(0.5, gt=0, le=L.MAX_DISTANCE,
+        description="L_h of the heading law kappa = beta / L_h [m]")
     goal_circle_hysteresis: float = Field(
         1.2, gt=0, description="straight run while the goal is inside the turning circle ends at this many radii [-]")
     step3_gain: float = Field(2.0, gt=0, description="Paper D step 3: factor on the steering change (doubling) [-]")
     step3_initial_turn: float = Field(
         0.5, gt=0, description="Paper D step 3: smallest |beta| it multiplies, as a fraction of safe_angle [-]")
-    step3_max_repeats: int = Field(8, ge=1, description="Paper D step 3: most repetitions at one waypoint")
-    fan_size: int = Field(7, ge=3, description="constant-curvature fallback candidates (odd)")
+    step3_max_repeats: int = Field(8, ge=1, le=L.MAX_COUNT,
+        description="Paper D step 3: most repetitions at one waypoint")
+    fan_size: int = Field(7, ge=3, le=L.MAX_COUNT, description="constant-curvature fallback candidates (odd)")
     score_heading_weight: float = Field(1.0, ge=0, description="fallback score: weight of the heading error [-]")
     score_progress_weight: float = Field(
         0.3, ge=0, description="fallback score: weight of the goal-distance change [-]")
     score_side_weight: float = Field(0.4, ge=0, description="fallback score: weight of turning against the side [-]")
     score_clearance_weight: float = Field(0.2, ge=0, description="fallback score: weight of a clearance shortfall [-]")
     episode_clear_updates: int = Field(
-        3, ge=1, description="updates with the Paper D path clear that end an avoidance episode")
+        3, ge=1, le=1000, description="updates with the Paper D path clear that end an avoidance episode")
     side_cluster_range: float = Field(
-        2.0, gt=0, description="cluster points within this many sensing ranges decide the side to pass [-]")
+        2.0, gt=0, le=L.MAX_COUNT,
+            description="cluster points within this many sensing ranges decide the side to pass [-]")
     follow_distance: float | None = Field(
-        None, gt=0, description="boundary-following distance [m]; null: max(safe_distance, follow_distance_default)")
-    follow_distance_default: float = Field(2.0, gt=0, description="see follow_distance [m]")
+        None, gt=0, le=L.MAX_DISTANCE,
+            description="boundary-following distance [m]; null: max(safe_distance, follow_distance_default)")
+    follow_distance_default: float = Field(2.0, gt=0, le=L.MAX_DISTANCE, description="see follow_distance [m]")
     follow_lookahead: float = Field(
         1.0, gt=0, description="boundary following senses the wall this many turning radii ahead of P1 [-]")
     follow_search_turn: float = Field(
         0.5, gt=0, description="no wall in range: turn back toward it at this fraction of the planning curvature [-]")
-    revisit_radius: float = Field(2.0, gt=0, description="hit points / the follow start count as revisited within [m]")
+    revisit_radius: float = Field(2.0, gt=0, le=L.MAX_DISTANCE,
+        description="hit points / the follow start count as revisited within [m]")
     loop_extra_travel: float = Field(
         2.0, ge=0, description="the follow loop closes after 2 pi revisit_radius plus this many sensing ranges [-]")
     loop_heading_tolerance: float = Field(
         0.5 * math.pi, gt=0, description="... with the heading within this of the follow start's [rad]")
-    progress_eps: float = Field(0.5, ge=0, description="smallest goal-distance improvement that counts [m]")
+    progress_eps: float = Field(0.5, ge=0, le=L.MAX_DISTANCE,
+        description="smallest goal-distance improvement that counts [m]")
     stall_distance: float | None = Field(
-        None, gt=0, description="travel without progress that counts as a loop [m]; null: 2 pi R_min + "
+        None, gt=0, le=1.0e6, description="travel without progress that counts as a loop [m]; null: 2 pi R_min + "
         "stall_sensing_ranges d_obs")
     stall_sensing_ranges: float = Field(4.0, ge=0, description="see stall_distance [-]")
-    max_search_distance: float | None = Field(None, gt=0, description="travel before unreachable [m]; null: no budget")
-    min_planning_speed: float = Field(0.1, gt=0, description="waypoints are spaced for at least this speed [m/s]")
-    max_horizon_steps: int = Field(400, ge=1, description="most waypoints of a plan")
+    max_search_distance: float | None = Field(None, gt=0, le=1.0e6,
+        description="travel before unreachable [m]; null: no budget")
+    min_planning_speed: float = Field(0.1, gt=0, le=L.MAX_SPEED,
+        description="waypoints are spaced for at least this speed [m/s]")
+    max_horizon_steps: int = Field(400, ge=1, le=L.MAX_PLANNER_STEPS, description="most waypoints of a plan")
     map_query_margin: float = Field(
-        1.0, ge=0, description="sensed points used lie within the horizon plus the footprint reach plus this [m]")
-    path_spacing: float = Field(0.1, gt=0, description="spacing of the published path's points [m]")
-    check_spacing: float = Field(0.2, gt=0, description="spacing of the exact footprint check along the path [m]")
-    map_resolution: float = Field(0.1, gt=0, description="cell of the obstacle map [m]")
+        1.0, ge=0, le=L.MAX_DISTANCE,
+            description="sensed points used lie within the horizon plus the footprint reach plus this [m]")
+    path_spacing: float = Field(0.1, ge=L.MIN_SPACING, le=10.0,
+        description="spacing of the published path's points [m]")
+    check_spacing: float = Field(0.2, ge=L.MIN_SPACING, le=10.0,
+        description="spacing of the exact footprint check along the path [m]")
+    map_resolution: float = Field(0.1, ge=L.MIN_SPACING, le=10.0, description="cell of the obstacle map [m]")
 
 
 class ControllerConfig(_Model):
@@ -454,20 +483,21 @@ class ControllerConfig(_Model):
         None,
         description="open_loop only: gamma_dot [rad/s], a constant or a list of {t, value}",
     )
-    horizon: int = Field(10, ge=1, description="prediction horizon Np [steps]")
-    control_horizon: int = Field(5, ge=1, description="control horizon Nc [steps], <= horizon")
-    first_step: int = Field(1, ge=1, description="first predicted step Nw in the cost, <= horizon")
+    horizon: int = Field(10, ge=1, le=L.MAX_HORIZON, description="prediction horizon Np [steps]")
+    control_horizon: int = Field(5, ge=1, le=L.MAX_HORIZON, description="control horizon Nc [steps], <= horizon")
+    first_step: int = Field(1, ge=1, le=L.MAX_HORIZON, description="first predicted step Nw in the cost, <= horizon")
     hysteresis_speed: float = Field(
-        0.0, ge=0, description="speed band around region borders before switching [m/s]"
+        0.0, ge=0, le=L.MAX_SPEED, description="speed band around region borders before switching [m/s]"
     )
     hysteresis_slip: float = Field(
-        0.0, ge=0, description="slip band around region borders before switching [rad]"
+        0.0, ge=0, le=_HALF_PI, description="slip band around region borders before switching [rad]"
     )
-    min_dwell: float = Field(0.0, ge=0, description="minimum time in a mode before switching [s]")
-    ed_max: float = Field(0.2, gt=0, description="soft bound on |e_d| [m]")
+    min_dwell: float = Field(0.0, ge=0, le=L.MAX_DURATION, description="minimum time in a mode before switching [s]")
+    ed_max: float = Field(0.2, gt=0, le=L.MAX_DISTANCE, description="soft bound on |e_d| [m]")
     rate_max: float | None = Field(
         None,
         gt=0,
+        le=L.MAX_RATE,
         description="bound on |gamma_dot| in the MPC [rad/s]; null: vehicle.max_articulation_rate "
         "if set, else unbounded",
     )

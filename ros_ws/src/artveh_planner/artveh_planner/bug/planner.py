@@ -126,6 +126,9 @@ class BugPlanner:
         self._last_plan_t: float | None = None
         self._result: PlanResult | None = None
         self._plan_states: States | None = None
+        # Where the last valid scan was taken (a missing scan leaves the way ahead unknown).
+        self._last_scan_pos: tuple[float, float] | None = None
+        self.missing_scans = 0
 
     # ------------------------------------------------------------------ public
     @property
@@ -169,7 +172,7 @@ class BugPlanner:
         return self.state.hit_points
 
     def update(self, t: float, state: ArrayLike, speed: float,
-               scan_points: ArrayLike | None = None) -> PlanResult:
+               scan_points: ArrayLike | None = None, *, scan_missing: bool = False) -> PlanResult:
         """Ingest one tick and return the plan to follow.
 
         Args:
@@ -178,6 +181,11 @@ class BugPlanner:
             speed: Measured front speed [m/s] (|v| is used; at least ``min_planning_speed``
                 for the waypoint spacing).
             scan_points: (K, 2) sensed points in the map frame [m], or None.
+            scan_missing: This tick has no valid scan (it was rejected): what it would have
+                shown is unknown, not free. The obstacle memory is kept, no new plan is made
+                (the last one was screened against everything sensed so far), and once P1 is
+                more than the sensing range from where the last valid scan was taken, the
+                planner stops with ``unreachable`` (the way ahead is unknown).
 
         Returns:
             The plan (a new one every ``update_period``, else the last one).
@@ -190,6 +198,12 @@ class BugPlanner:
             raise PlannerError(f"bad state/time/speed: {state!r}, {t!r}, {speed!r}")
         x, y, th, g = (float(v) for v in xs)
         cfg = self.config
+        if scan_missing and self._result is not None:
+            return self._without_scan(x, y)
+        if scan_missing:  # nothing planned yet: plan on the memory (empty), counted as blind
+            self.missing_scans += 1
+        else:
+            self._last_scan_pos = (x, y)
         new_cells = 0
         if scan_points is not None:
             sp = np.asarray(scan_points, dtype=np.float64).reshape(-1, 2)
@@ -209,6 +223,26 @@ class BugPlanner:
         v = max(abs(float(speed)), cfg.min_planning_speed)
         result = self._plan(Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal))
         self._result = result
+        return result
+
+    def _without_scan(self, x: float, y: float) -> PlanResult:
+        """A tick without a valid scan: hold the last plan while P1 is within the sensed area."""
+        self.missing_scans += 1
+        cfg = self.config
+        dgoal = float(math.hypot(cfg.goal_x - x, cfg.goal_y - y))
+        behaviour.observe(self.state, self.setup, x, y, dgoal)
+        st = self.state
+        if st.terminal is None:
+            ref = self._last_scan_pos
+            away = math.inf if ref is None else math.hypot(x - ref[0], y - ref[1])
+            if away > cfg.sensing_range:
+                st.terminal = "unreachable"
+                st.reason = (f"no valid scan for {self.missing_scans} tick(s), {away:.2f} m beyond the last one: "
+                             "the way ahead is unknown")
+        result = self._restate(dgoal)
+        if st.terminal is None:
+            result = replace(result, reason=f"no valid scan ({self.missing_scans} so far): holding the last plan")
+            self._result = result
         return result
 
     # ------------------------------------------------------------------ between plans

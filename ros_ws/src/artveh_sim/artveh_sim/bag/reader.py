@@ -4,7 +4,9 @@ A bag is a rosbag2 directory (``metadata.yaml`` optional) or a single ``.mcap`` 
 file is read front to back with the ``mcap`` library's :class:`~mcap.stream_reader.StreamReader`
 (chunk CRCs checked), so a bag whose recorder was killed -- no summary, no footer, maybe a
 torn last chunk -- is read up to its last complete chunk: a damaged chunk is dropped whole,
-never half read. (``scripts/bench_bag_reader.py`` on the 78k-message Paper C bag: 0.4 s, twice
+never half read, and the records after it are read on (a problem line says which bytes
+were skipped); only a record whose length itself is damaged ends the reading there.
+(``scripts/bench_bag_reader.py`` on the 78k-message Paper C bag: 0.4 s, twice
 the hand-written record parser this replaced but 15 % of ``load_run``, whose time goes to
 decoding; so no hand-written path remains.)
 
@@ -20,7 +22,7 @@ from pathlib import Path
 from typing import IO, Any
 
 import yaml
-from mcap.exceptions import EndOfFile, InvalidMagic
+from mcap.exceptions import EndOfFile, InvalidMagic, RecordLengthLimitExceeded
 from mcap.records import Attachment, Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from rosbags.interfaces import Qos
@@ -89,7 +91,8 @@ class RawBag:
         metadata: MCAP metadata records by name (a later record of a name wins).
         metadata_yaml: ``rosbag2_bagfile_information`` of metadata.yaml, or None (missing,
             unreadable).
-        complete: Every file ended with a footer (the writer closed it).
+        complete: Every file ended with a footer (the writer closed it) and no record of it
+            was damaged.
         problems: What went wrong while reading (a truncated tail, a bad metadata.yaml).
     """
 
@@ -219,47 +222,96 @@ def _scan_file(fpath: Path, channels: dict[str, RawChannel]) -> _FileScan:
     with f:
         stream = _ExactReads(f)
         good = 0  # file offset after the last record taken
-        try:
-            for rec in StreamReader(stream, validate_crcs=True).records:  # type: ignore[arg-type]
-                good = stream.pos
-                if isinstance(rec, Message):
-                    ch = chmap.get(rec.channel_id)
-                    if ch is None:
-                        unknown += 1
-                    else:
-                        append(RawMessage(ch[0], ch[1], rec.log_time, rec.publish_time, rec.data))
-                elif isinstance(rec, Schema):
-                    schemas[rec.id] = rec
-                elif isinstance(rec, Channel):
-                    _add_channel(rec, schemas.get(rec.schema_id), chmap, channels)
-                elif isinstance(rec, Attachment):
-                    out.attachments.append(
-                        RawAttachment(rec.name, rec.media_type, rec.data, rec.log_time, rec.create_time))
-                elif isinstance(rec, Metadata):
-                    out.metadata[rec.name] = dict(rec.metadata)
-                elif isinstance(rec, Footer):
-                    out.complete = True
-                    break
-        except InvalidMagic:
-            if good == 0:
-                raise BagReadError(f"{fpath}: not an MCAP file (bad magic)") from None
-            out.problems.append(f"{fpath.name}: bad magic after byte {good} of {size}; read the complete part")
-        except EndOfFile:
-            if good == 0 and not _has_magic(fpath):
-                raise BagReadError(f"{fpath}: not an MCAP file (too short)") from None
-            if good >= size or (good == 0 and size == 8):
-                out.problems.append(f"{fpath.name}: no footer (writer did not close the file)")
-            else:
-                out.problems.append(f"{fpath.name}: truncated after byte {good} of {size}; read the complete part")
-        except Exception as exc:  # noqa: BLE001 - a damaged record shows up as any decoding error
-            detail = str(exc)[:80]
-            out.problems.append(
-                f"{fpath.name}: damaged after byte {good} of {size} "
-                f"({type(exc).__name__}{': ' + detail if detail else ''}); read the complete part"
-            )
+        skip_magic = False
+        while True:
+            start = stream.pos
+            try:
+                for rec in StreamReader(stream, skip_magic=skip_magic, validate_crcs=True).records:  # type: ignore[arg-type]
+                    good = stream.pos
+                    if isinstance(rec, Message):
+                        ch = chmap.get(rec.channel_id)
+                        if ch is None:
+                            unknown += 1
+                        else:
+                            append(RawMessage(ch[0], ch[1], rec.log_time, rec.publish_time, rec.data))
+                    elif isinstance(rec, Schema):
+                        schemas[rec.id] = rec
+                    elif isinstance(rec, Channel):
+                        _add_channel(rec, schemas.get(rec.schema_id), chmap, channels)
+                    elif isinstance(rec, Attachment):
+                        out.attachments.append(
+                            RawAttachment(rec.name, rec.media_type, rec.data, rec.log_time, rec.create_time))
+                    elif isinstance(rec, Metadata):
+                        out.metadata[rec.name] = dict(rec.metadata)
+                    elif isinstance(rec, Footer):
+                        out.complete = True
+                        break
+            except InvalidMagic:
+                if good == 0:
+                    raise BagReadError(f"{fpath}: not an MCAP file (bad magic)") from None
+                out.problems.append(f"{fpath.name}: bad magic after byte {good} of {size}; read the complete part")
+            except EndOfFile:
+                if good == 0 and not _has_magic(fpath):
+                    raise BagReadError(f"{fpath}: not an MCAP file (too short)") from None
+                if good >= size or (good == 0 and size == 8):
+                    out.problems.append(f"{fpath.name}: no footer (writer did not close the file)")
+                else:
+                    out.problems.append(
+                        f"{fpath.name}: truncated after byte {good} of {size}; read the complete part")
+            except Exception as exc:  # noqa: BLE001 - a damaged record shows up as any decoding error
+                detail = str(exc)[:80]
+                what = f"{type(exc).__name__}{': ' + detail if detail else ''}"
+                whole = stream.pos - start > _RECORD_HEADER and not isinstance(exc, RecordLengthLimitExceeded)
+                resume = stream.pos if whole and good < stream.pos < size else _next_chunk(f, good + 1, size)
+                if resume is not None and resume > start:
+                    # The damaged record (a chunk whose CRC or compression fails) was read
+                    # whole, or the next intact-looking chunk was found after a damaged
+                    # header: drop what lies between and go on with the records after it.
+                    out.problems.append(
+                        f"{fpath.name}: damaged record at bytes {good}..{resume} of {size} skipped ({what})")
+                    f.seek(resume)
+                    stream.pos = good = resume
+                    skip_magic = True
+                    continue
+                out.problems.append(
+                    f"{fpath.name}: damaged after byte {good} of {size} ({what}); read the complete part"
+                )
+            break
+    if any("skipped" in p for p in out.problems):
+        out.complete = False  # a footer, but not every record
     if unknown:
         out.problems.append(f"{fpath.name}: {unknown} message(s) on unknown channels")
     return out
+
+
+# Opcode and length of an MCAP record [bytes], and the fixed fields of a chunk before its
+# compression string (start and end time, uncompressed size, CRC) [bytes].
+_RECORD_HEADER = 9
+_CHUNK_FIXED = 28
+_CHUNK_OPCODE = 0x06
+_COMPRESSIONS = (b"", b"zstd", b"lz4")
+
+
+def _next_chunk(f: IO[bytes], start: int, size: int) -> int | None:
+    """Offset of the next record at or after ``start`` that is shaped like a chunk (opcode,
+    a length within the file, a known compression, a records length that adds up), or None.
+    Its CRC is checked when it is read."""
+    f.seek(start)
+    data = f.read(size - start)
+    i = data.find(bytes([_CHUNK_OPCODE]))
+    while i >= 0:
+        head = data[i:i + _RECORD_HEADER + _CHUNK_FIXED + 4]
+        if len(head) == _RECORD_HEADER + _CHUNK_FIXED + 4:
+            length = int.from_bytes(head[1:9], "little")
+            clen = int.from_bytes(head[_RECORD_HEADER + _CHUNK_FIXED:], "little")
+            at = i + _RECORD_HEADER + _CHUNK_FIXED + 4
+            if start + i + _RECORD_HEADER + length <= size and clen <= 8:
+                comp = data[at:at + clen]
+                rlen = int.from_bytes(data[at + clen:at + clen + 8], "little")
+                if comp in _COMPRESSIONS and rlen == length - (_CHUNK_FIXED + 4 + clen + 8):
+                    return start + i
+        i = data.find(bytes([_CHUNK_OPCODE]), i + 1)
+    return None
 
 
 def _has_magic(fpath: Path) -> bool:

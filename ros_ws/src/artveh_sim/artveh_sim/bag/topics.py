@@ -76,6 +76,9 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/mpc/predicted_path", "nav_msgs/msg/Path", False, "mpc"),
     TopicSpec("/world/markers", "visualization_msgs/msg/MarkerArray", True, "plant"),
     TopicSpec("/plant/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "plant"),
+    # Sent only when the node rejects an input (nothing in a valid run).
+    TopicSpec("/converter/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "converter"),
+    TopicSpec("/range_sensor/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "range_sensor"),
     TopicSpec("/plant/start", "std_msgs/msg/Empty", True, "run_scenario", recorded=False),
     TopicSpec("/recorder/status", "diagnostic_msgs/msg/DiagnosticArray", True, "recorder", recorded=False),
 )

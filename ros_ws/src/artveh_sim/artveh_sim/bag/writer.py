@@ -38,7 +38,7 @@ import io
 import math
 import os
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -100,7 +100,9 @@ class Rosbag2McapWriter:
             w.write("/vehicle/odom", cdr_bytes, log_time_ns)
 
     Args:
-        path: Bag directory; must not exist or be an empty directory.
+        path: Bag directory; must not exist or be an empty directory (but for ``keep``).
+        keep: Names that may already be in the directory (a run's own files beside its bag:
+            ``run_scenario`` writes ``scenario.yaml``, ``logs/`` and ``summary.json`` first).
         flush_interval: Longest wall time an open chunk is kept in memory [s] (> 0).
         chunk_size: Chunk size that also closes a chunk [bytes, uncompressed].
         compression: ``"zstd"`` (default, as rosbag2), ``"lz4"`` or ``"none"``.
@@ -116,6 +118,7 @@ class Rosbag2McapWriter:
         self,
         path: str | os.PathLike[str],
         *,
+        keep: Collection[str] = (),
         flush_interval: float = 0.5,
         chunk_size: int = 1024 * 1024,
         compression: str = "zstd",
@@ -124,6 +127,7 @@ class Rosbag2McapWriter:
         wall_clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.path = Path(path)
+        self._keep = frozenset(keep)
         if not (isinstance(flush_interval, (int, float)) and math.isfinite(flush_interval) and flush_interval > 0):
             raise BagWriterError(f"flush_interval must be finite and > 0, got {flush_interval!r}")
         comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
@@ -165,7 +169,7 @@ class Rosbag2McapWriter:
         if self.path.exists():
             if not self.path.is_dir():
                 raise BagWriterError(f"{self.path}: exists and is not a directory")
-            if any(self.path.iterdir()):
+            if any(p.name not in self._keep for p in self.path.iterdir()):
                 raise BagWriterError(f"{self.path}: exists and is not empty, not overwriting")
         try:
             self.path.mkdir(parents=True, exist_ok=True)
