@@ -2,7 +2,7 @@
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
 """bench_mpc.py [--table paper_c|paper_b|all] [--states N] [--cvxpy-states N] [--dist operating|wide|all]
-               [--seed S] [--closed-loop] [--json FILE]
+               [--seed S] [--closed-loop] [--fidelity thesis|extended] [--json FILE]
 
 Solve-time benchmark of the MPC QP backends, side by side in one run on the same states: for
 every controller of the table(s), N random MPC states are solved one after the other by
@@ -34,6 +34,10 @@ Distributions of [e_d, e_h, ec_hat, gamma, u_prev]:
   wide       |e_d| <= 0.6 m, |e_h| <= 0.3 rad, |ec_hat| <= 0.1 1/m, |gamma| <= 0.7 rad, |u| <= 0.3 rad/s
              (soft bound and articulation bound often active: the hard case for ADMM)
 
+--fidelity picks the controllers' configuration (artveh_model.scenario.fidelity): thesis builds
+Paper C's 12 at the thesis' 1, 2 and 3 m/s (the v0 column; the header line lists them),
+extended (default) at the band centres 0.5, 1.5, 2.5 m/s.
+
 --closed-loop also runs the ROS-free closed loop of the shipped Paper C switching scenario
 with each backend: RMS e_d (acceptance: condensed within 10% of sparse) and solve times.
 """
@@ -50,8 +54,10 @@ from pathlib import Path
 import numpy as np
 
 from artveh_model.params import VehicleParams
+from artveh_model.scenario import ControllerConfig
+from artveh_model.scenario.fidelity import FIDELITIES, resolve_section
 from artveh_mpc.condensed import CondensedMpc
-from artveh_mpc.controller import PathController
+from artveh_mpc.controller import controller_from_config
 from artveh_mpc.problem import I_UPREV, NX, initial_state
 from artveh_mpc.qp import LinearMpc
 
@@ -161,10 +167,17 @@ def _row(name: str, wall: list, cpu: list, iters: list, failed: int, max_it: int
     }
 
 
-def bench_table(table: str, dist: str, n: int, n_cvx: int, seed: int, use_cvxpy: bool) -> tuple[list[dict], str]:
+def _banks(table: str, fidelity: str) -> dict:
+    """The switching bank of ``table`` per backend, in the ``fidelity`` configuration."""
     p = VehicleParams()
-    banks = {b: PathController.build(p, 0.2, kind="switching", table=table, backend=b).bank
-             for b in ("sparse", "condensed")}
+    cfg = ControllerConfig(type="switching", table=table)
+    return {b: controller_from_config(resolve_section("controller", cfg, fidelity), p, 0.2, backend=b).bank
+            for b in ("sparse", "condensed")}
+
+
+def bench_table(table: str, dist: str, n: int, n_cvx: int, seed: int, use_cvxpy: bool,
+                fidelity: str = "extended") -> tuple[list[dict], str]:
+    banks = _banks(table, fidelity)
     rows, ref_name = [], ""
     for idx in banks["sparse"].indices:
         sparse, cond = banks["sparse"][idx], banks["condensed"][idx]
@@ -206,7 +219,7 @@ def bench_table(table: str, dist: str, n: int, n_cvx: int, seed: int, use_cvxpy:
     return rows, ref_name
 
 
-def closed_loop() -> list[dict]:
+def closed_loop(fidelity: str = "extended") -> list[dict]:
     from artveh_model.scenario import load_scenario
     from artveh_mpc.closed_loop import simulate_scenario
 
@@ -214,9 +227,10 @@ def closed_loop() -> list[dict]:
     out = []
     for backend in ("sparse", "condensed"):
         t0 = time.time()
-        r = simulate_scenario(load_scenario(path), backend=backend)
+        r = simulate_scenario(load_scenario(path).with_fidelity(fidelity), backend=backend)
         out.append({
-            "scenario": path.name, "backend": backend, "ticks": int(r.t.size), "seconds": time.time() - t0,
+            "scenario": f"{path.name} ({fidelity})", "backend": backend, "ticks": int(r.t.size),
+            "seconds": time.time() - t0,
             "rms_ed": r.rms_ed, "max_ed": r.max_ed, "max_level": int(r.level.max()),
             "fallback_ticks": int(np.count_nonzero(r.level)),
             "cpu_p50_ms": float(np.percentile(r.solve_cpu, 50) * 1e3),
@@ -283,6 +297,8 @@ def main() -> int:
     ap.add_argument("--dist", choices=["operating", "wide", "all"], default="all")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--closed-loop", action="store_true", help="also the Paper C closed loop with each backend")
+    ap.add_argument("--fidelity", choices=FIDELITIES, default="extended",
+                    help="controllers' configuration (thesis: Paper C at 1, 2, 3 m/s; default extended)")
     ap.add_argument("--json", type=Path, help="write the numbers as JSON")
     a = ap.parse_args()
     if a.states < 1 or a.cvxpy_states < 0:
@@ -300,12 +316,17 @@ def main() -> int:
     t0 = time.time()
     rows: list[dict] = []
     ref_name = ""
+    for table in tables:
+        specs = _banks(table, a.fidelity)["condensed"].specs
+        print(f"fidelity {a.fidelity}: {table} design speeds v0 [m/s] of controllers 1..{len(specs)}: "
+              + " ".join(f"{specs[i].v0:g}" for i in sorted(specs)))
     print(f"{'table':8s} {'dist':9s} {'ctrl':>4s} {'v0':>4s} {'beta0':>5s} {'backend':9s} "
           f"{'wall p50':>8s} {'wall p99':>8s} {'wall max':>8s} {'cpu p50':>8s} {'cpu p99':>8s} {'cpu max':>8s} "
           f"{'it50':>5s} {'it99':>5s} {'itmax':>5s} {'max_it':>6s} {'failed':>6s} {'off':>4s}   (times in ms)")
     for table in tables:
         for dist in dists:
-            new, ref_name = bench_table(table, dist, a.states, min(a.cvxpy_states, a.states), a.seed, use_cvxpy)
+            new, ref_name = bench_table(table, dist, a.states, min(a.cvxpy_states, a.states), a.seed, use_cvxpy,
+                                         a.fidelity)
             for r in new:
                 _print_row(r)
             rows += new
@@ -314,7 +335,7 @@ def main() -> int:
         print(line)
     out: dict = {"schema": "artveh.bench_mpc/2", "reference": ref_name, "rows": rows}
     if a.closed_loop:
-        cl = closed_loop()
+        cl = closed_loop(a.fidelity)
         out["closed_loop"] = cl
         for c in cl:
             print(f"closed loop {c['scenario']} {c['backend']:9s}: {c['ticks']} ticks in {c['seconds']:.0f} s, "

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
-"""linearisation_table.py [--design-speeds centre|thesis|all] [--alpha-rule RULE] [--rear coupled|constant]
-                          [--radius R]
+"""linearisation_table.py [--fidelity thesis|extended] [--design-speeds centre|thesis|all] [--alpha-rule RULE]
+                          [--rear coupled|constant] [--radius R]
+
+--fidelity sets the design speeds and the alpha rule of that configuration
+(artveh_model.scenario.fidelity); the report (reproduce_thesis) prints both.
 
 Paper C's controllers: their design speeds per configuration, and the thesis' input column B
 beside the linearisation of the slip plant we simulate (eq 2.18) at each controller's nominal
@@ -14,17 +17,24 @@ the thesis and the plant, the thesis' (beta - alpha) term and the ratio of the c
 import argparse
 
 from artveh_model.params import VehicleParams
+from artveh_model.scenario import ControllerConfig
+from artveh_model.scenario.fidelity import FIDELITIES, resolve_section
 from artveh_mpc.bank import ALPHA_RULES, DESIGN_SPEED_RULES, SPEED_BAND_RULES, bank_specs
 from artveh_mpc.linearisation import linearisation_rows
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Paper C design speeds; thesis B vs the simulated plant's B.")
+    ap.add_argument("--fidelity", choices=FIDELITIES, default=None,
+                    help="design speeds and alpha rule of this configuration (overrides the two options below)")
     ap.add_argument("--design-speeds", choices=[*DESIGN_SPEED_RULES, "all"], default="all")
     ap.add_argument("--alpha-rule", choices=ALPHA_RULES, default="coupled")
     ap.add_argument("--rear", choices=["coupled", "constant"], default="coupled")
     ap.add_argument("--radius", type=float, default=0.0, help="nominal turn radius [m]; 0: straight course")
     args = ap.parse_args(argv)
+    if args.fidelity is not None:
+        cfg = resolve_section("controller", ControllerConfig(), args.fidelity)
+        args.design_speeds, args.alpha_rule = cfg.design_speed_rule, cfg.alpha_rule
     p = VehicleParams(0.6, 0.8)
     kappa = 1.0 / args.radius if args.radius > 0 else 0.0
     rules = DESIGN_SPEED_RULES if args.design_speeds == "all" else (args.design_speeds,)

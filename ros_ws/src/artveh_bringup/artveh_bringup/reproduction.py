@@ -20,13 +20,18 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .executables import executable_command
 from .report import RunRecord, load_record, paper_of, thesis_scenarios
-from .report.records import has_bag
+from .report.records import COLLISION_EXIT, has_bag
 
 __all__ = [
     "PAPER_KEYS",
+    "core_records",
+    "fixed_controller_study",
+    "study_scenarios",
+    "variant_scenarios",
     "Reproduction",
     "SelectionError",
     "fmt_minutes",
@@ -198,7 +203,8 @@ class Reproduction:
         summary = None
         with contextlib.suppress(OSError, ValueError):
             summary = json.loads((d / "summary.json").read_text())
-        if rc == 0 and summary is not None and summary.get("outcome") not in ("failed", "interrupted"):
+        collided = rc == COLLISION_EXIT and summary is not None and summary.get("outcome") == "collision"
+        if (rc == 0 or collided) and summary is not None and summary.get("outcome") not in ("failed", "interrupted"):
             self._finished(name, f"{summary.get('outcome')} at t = {summary.get('sim_time', 0):.1f} s, wall "
                                  f"{wall:.1f} s ({summary.get('real_time_factor')}x real time)")
         else:
@@ -270,3 +276,133 @@ class Reproduction:
         self._loads.put(None)
         load_thread.join()
         return True
+
+
+# ----------------------------------------------------------------------------- core-engine runs (issue 11)
+
+
+def variant_scenarios(records: Mapping[str, RunRecord]) -> dict[str, dict]:
+    """Every read run with a controller or planner, under the other fidelity, as scenario data.
+
+    Returns:
+        ``<name>+<fidelity>`` (:func:`.report.fidelity.variant_name`) -> the scenario's data
+        (``Scenario.with_fidelity``, renamed). Open-loop runs without a goal have no switch, and a
+        run on estimates (``estimation: estimated``) needs the graph's estimator: none for those.
+    """
+    from .report.fidelity import is_variant, variant_name
+
+    out: dict[str, dict] = {}
+    for name, rec in sorted(records.items()):
+        sc = rec.run.scenario if rec.run is not None else None
+        if sc is None or is_variant(name) or (sc.controller.type == "open_loop" and sc.goal is None):
+            continue
+        if getattr(sc, "estimation", "truth") != "truth":  # the core engine has no estimator
+            continue
+        other = "extended" if sc.fidelity == "thesis" else "thesis"
+        vname = variant_name(name, other)
+        data = sc.with_fidelity(other).model_dump(exclude_unset=True)
+        data["name"] = vname
+        out[vname] = data
+    return out
+
+
+def study_scenarios(base: Any, speeds: Sequence[float], duration: float,
+                    fidelities: Sequence[str] = ("thesis", "extended")) -> dict[tuple[str, int, float], dict]:
+    """Paper C's fixed-controller study: the base scenario with one controller fixed, one constant speed.
+
+    Args:
+        base: The Paper C scenario (its circle, slip schedule, rear slip, vehicle).
+        speeds: Constant speeds [m/s].
+        duration: Simulated time of each run [s].
+        fidelities: Fidelities to run.
+
+    Returns:
+        (fidelity, controller, speed) -> scenario data.
+    """
+    out = {}
+    raw = base.model_dump(exclude_unset=True)
+    for fid in fidelities:
+        for i in range(1, 13):
+            for v in speeds:
+                d = {**raw, "name": f"{base.name}+fixed{i}_v{v:g}_{fid}", "fidelity": fid, "speed": float(v),
+                     "duration": float(duration),
+                     "controller": {**raw.get("controller", {}), "type": "single", "table": "paper_c", "index": i}}
+                out[(fid, i, float(v))] = d
+    return out
+
+
+def _core_job(key: Any, data: dict, keep_run: bool) -> tuple[Any, Any, Any, dict | None, str | None]:
+    """One core-engine run (in a worker process): (key, RunData or None, RunMetrics, summary, error)."""
+    try:
+        from artveh_model.scenario import Scenario
+        from artveh_sim.analysis import compute_metrics
+
+        from .core_run import core_run_data, run_core
+        from .outcome import ending_of_plant
+
+        sc = Scenario.model_validate(data)
+        run = run_core(sc)
+        rd = core_run_data(run)
+        m = compute_metrics(rd)
+        ended = ending_of_plant(run.end_reason)
+        summary = {"scenario": sc.name, "outcome": "collision" if getattr(m, "collided", False) else ended,
+                   "ended": ended, "failure": None, "sim_time": run.sim_s, "wall_time": round(run.wall_s, 2),
+                   "cpu_time": round(run.cpu_s, 2), "real_time_factor": round(run.real_time_factor, 1),
+                   "engine": "core"}
+        return key, (rd if keep_run else None), m, summary, None
+    except Exception as exc:  # noqa: BLE001 - one broken run is reported, the others go on
+        return key, None, None, None, f"{type(exc).__name__}: {exc}"
+
+
+def _run_core_jobs(jobs: int, items: Mapping[Any, dict], keep_run: bool,
+                   say: Callable[[str], None], what: str) -> dict[Any, tuple[Any, Any, dict | None, str | None]]:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    out = {}
+    t0 = time.monotonic()
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futs = [pool.submit(_core_job, k, d, keep_run) for k, d in items.items()]
+        for n, f in enumerate(as_completed(futs), 1):
+            k, rd, m, summary, err = f.result()
+            out[k] = (rd, m, summary, err)
+            if n % 12 == 0 or n == len(futs):
+                say(f"[reproduce] {what}: {n}/{len(futs)} core runs, {fmt_minutes(time.monotonic() - t0)}")
+    return out
+
+
+def core_records(scenarios: Mapping[str, dict], jobs: int, say: Callable[[str], None] = print) -> dict[str, RunRecord]:
+    """Run scenario data on the core engine, ``jobs`` processes at a time, as report records (no bag)."""
+    res = _run_core_jobs(jobs, scenarios, True, say, "other-fidelity runs")
+    recs = {}
+    for name, (rd, m, summary, err) in res.items():
+        wall = summary.get("wall_time") if summary else None
+        recs[name] = RunRecord(name, Path(f"core:{name}"), None, wall, summary, err, False, rd, m)
+    return recs
+
+
+def fixed_controller_study(base: Any, jobs: int, speeds: Sequence[float] = (1.0, 2.0, 3.0), duration: float = 400.0,
+                           say: Callable[[str], None] = print) -> list[Any]:
+    """Paper C's 12 controllers fixed, at each speed, under both fidelities (core engine).
+
+    Returns:
+        :class:`.report.fidelity.StudyRow` per run, sorted (fidelity, controller, speed).
+    """
+    from artveh_model.scenario import Scenario
+    from artveh_mpc.bank import design_speed
+    from artveh_mpc.selector import paper_c_regions
+
+    from .report.fidelity import StudyRow
+
+    items = study_scenarios(base, speeds, duration)
+    res = _run_core_jobs(jobs, items, False, say, "fixed-controller study")
+    rows = []
+    for (fid, i, v), (_, m, summary, err) in sorted(res.items()):
+        c = Scenario.model_validate(items[(fid, i, v)]).controller
+        v0 = design_speed(paper_c_regions()[i - 1], c.design_speed_rule or "centre")
+        if m is None or summary is None:
+            rows.append(StudyRow(fid, i, v, v0, None, None, f"failed: {err}", True, None))
+            continue
+        early = summary["outcome"] != "duration" and float(summary["sim_time"]) < duration - 1.0
+        rows.append(StudyRow(fid, i, v, v0, m.ed_rms_m, m.ed_max_m, str(summary["outcome"]), early,
+                             m.max_abs_gamma_rad))
+    return rows

@@ -110,10 +110,10 @@ def test_runs_and_summary_tables():
     rows = runs_rows({"b_run": ok, "a_run": bad})
     assert rows == [["a_run", "FAILED: boom; run_scenario.py exit code 3", "100", "1", "-", "run now", "/runs/a_run"],
                     ["b_run", "goal_reached", "41.2", "1", "30", "reused", "/runs/b_run"]]
-    vs = [Verdict("C", "Figs 5-7 switching tracks", "c", "k", True, "s1"),
+    vs = [Verdict("C", "Figs 5-7 switching tracks", "c", "k", True, "s1", fidelity="thesis"),
           Verdict("D", "u_trap", "c", "k", None, "s2", beyond=True)]
-    assert summary_rows(vs) == [["Paper C", "Figs 5-7 switching tracks", "agree", "s1"],
-                                ["Paper D", "u_trap", "beyond thesis: not judged", "s2"]]
+    assert summary_rows(vs) == [["Paper C", "Figs 5-7 switching tracks", "thesis", "agree", "s1"],
+                                ["Paper D", "u_trap", "-", "beyond thesis: not judged", "s2"]]
 
 
 def test_metrics_document():

@@ -16,6 +16,7 @@ from shapely.geometry import LineString, Polygon
 
 from artveh_model import scenario as sc
 from artveh_model.errors import ModelError, ScenarioError
+from artveh_model.scenario.fidelity import resolve_section
 from artveh_model.params import VehicleParams
 from artveh_model.schedule import PiecewiseConstant
 from artveh_model.slip import CoupledRearSlip, ScheduledSlip, TerrainSlip
@@ -83,7 +84,8 @@ def test_defaults_of_a_minimal_scenario():
     assert s.vehicle_params() == VehicleParams(0.6, 0.8, 0.58, 0.785, None)
     assert s.sensor.range == 3.0 and s.sensor.fov == 2 * math.pi and s.sensor.beams == 360
     assert s.sensor.noise_std == 0.02 and s.sensor.min_range == 0.05
-    assert s.planner == sc.PlannerConfig()
+    # The scenario resolves the planner's fidelity switches (default fidelity: extended).
+    assert s.planner == resolve_section("planner", sc.PlannerConfig(), "extended")
     assert s.planner.lookahead_steps == 12 and s.planner.update_period is None
     assert s.planner_update_period == 0.2
     c = s.controller

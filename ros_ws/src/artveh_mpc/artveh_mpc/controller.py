@@ -27,12 +27,13 @@ from numpy.typing import NDArray
 from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import ControllerConfig
+from artveh_model.scenario.fidelity import DEFAULT_FIDELITY, resolve_section
 from artveh_model.schedule import PiecewiseConstant
 
 from .bank import ControllerBank, bank_specs
 from .errors import MpcConfigError
 from .fallback import FallbackChain, FallbackConfig, FallbackLevel
-from .feedback import model_state
+from .feedback import CURVATURE_VARIABLES, model_state
 from .problem import MpcResult, MpcSettings, MpcWeights
 from .selector import ModeSelector
 
@@ -124,6 +125,9 @@ class PathController:
         p: Vehicle parameters.
         slip_compensation: Form the MPC state with the measured slip (``feedback``).
         fallback: Fallback thresholds.
+        curvature_variable: The MPC's third state (``feedback.CURVATURE_VARIABLES``): "steady"
+            (Paper C's ec_hat) or "paper_b" (Paper B's eq 19, formed with the input applied over
+            the last period, the measured speed and the active controller's nominal slip).
     """
 
     def __init__(
@@ -133,12 +137,17 @@ class PathController:
         p: VehicleParams,
         slip_compensation: bool = True,
         fallback: FallbackConfig | None = None,
+        curvature_variable: str = "steady",
     ) -> None:
+        if curvature_variable not in CURVATURE_VARIABLES:
+            raise MpcConfigError(
+                f"curvature_variable must be one of {CURVATURE_VARIABLES}, got {curvature_variable!r}")
         self.bank = bank
         self.selector = selector
         self.params = p
         self.settings: MpcSettings = bank.settings
         self.slip_compensation = bool(slip_compensation)
+        self.curvature_variable = curvature_variable
         self.fallback = FallbackChain(self.settings.control_horizon, fallback)
         self.u_prev = 0.0
         self._mode: int | None = None
@@ -168,6 +177,9 @@ class PathController:
         fallback: FallbackConfig | None = None,
         solver: dict | None = None,
         backend: str | None = None,
+        design_speed_rule: str = "centre",
+        speed_bands: str = "table",
+        curvature_variable: str = "steady",
     ) -> PathController:
         """A controller from the scenario's controller settings (plain arguments).
 
@@ -192,6 +204,11 @@ class PathController:
             fallback: Fallback thresholds.
             solver: Extra :class:`MpcSettings` fields (eps_abs, max_iter, ...).
             backend: QP form, "sparse" or "condensed"; None: ``backends.DEFAULT_BACKEND``.
+            design_speed_rule: Paper C's design speeds, "centre" or "thesis" (``bank.design_speed``).
+            speed_bands: Paper C's speed bands, "table" or "upper_closed" (``bank.bank_specs``).
+            curvature_variable: The third MPC state, "steady" or "paper_b" (class docstring).
+
+        The defaults are the ``extended`` fidelity's values (``artveh_model.scenario.fidelity``).
 
         Returns:
             The controller, with every OSQP problem set up.
@@ -210,7 +227,7 @@ class PathController:
             soft_bounds=soft,
             **(solver or {}),
         )
-        specs = bank_specs(table, p, model, alpha_rule, weights)
+        specs = bank_specs(table, p, model, alpha_rule, weights, design_speed_rule, speed_bands)
         if kind == "single":
             if index is None or index not in {s.index for s in specs}:
                 raise MpcConfigError(f"single needs an index in 1..{len(specs)} for table {table}, got {index!r}")
@@ -219,7 +236,7 @@ class PathController:
         else:
             bank = ControllerBank(specs, p, settings, backend)
             selector = ModeSelector([s.region for s in specs], hysteresis_speed, hysteresis_slip, min_dwell)
-        return cls(bank, selector, p, slip_compensation, fallback)
+        return cls(bank, selector, p, slip_compensation, fallback, curvature_variable)
 
     # ------------------------------------------------------------------ per tick
 
@@ -267,7 +284,13 @@ class PathController:
         mode = self.selector.select(v, beta, t)
         self._mode = mode
         switched = prev_mode is not None and mode != prev_mode
-        x = model_state(e_d, e_h, e_c, gamma, beta, alpha, self.params, self.slip_compensation)
+        if self.curvature_variable == "paper_b":
+            spec = self.bank.specs[mode]
+            x = model_state(e_d, e_h, e_c, gamma, beta, alpha, self.params, self.slip_compensation,
+                            curvature_variable="paper_b", gamma_dot=self.u_prev, v=v,
+                            model_slip=(spec.beta0, spec.alpha0))
+        else:
+            x = model_state(e_d, e_h, e_c, gamma, beta, alpha, self.params, self.slip_compensation)
         res = self.bank.solve(mode, x, self.u_prev)
         if res.ok:
             self.fallback.success(res.u_plan)
@@ -331,6 +354,9 @@ def predict_path(
 
     Integrates the slip kinematics (``rk4_step``) from the measured pose with speed and
     slip held at their measured values; the plan is extended by holding its last input.
+    ``rk4_step``'s arithmetic runs here on Python floats, operation for operation (as
+    ``kinematics.integrate_held_rate`` does), so the poses are bit for bit those of
+    :func:`predict_path_reference` at about a tenth of its cost (a unit test compares them).
 
     Args:
         pose: ``[x1, y1, theta1, gamma]`` [m, m, rad, rad].
@@ -345,6 +371,73 @@ def predict_path(
 
     Returns:
         (horizon + 1, 3) ``[x1, y1, theta1]``; empty (0, 3) if any input is non-finite.
+    """
+    x = np.asarray(pose, dtype=np.float64).reshape(4)
+    plan = np.asarray(u_plan, dtype=np.float64).ravel()
+    if plan.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(plan)) and math.isfinite(v)):
+        return np.zeros((0, 3))
+    dt = float(ts / substeps)
+    if not math.isfinite(dt) or dt < 0.0:
+        return np.zeros((0, 3))
+    h2, h6 = 0.5 * dt, dt / 6.0
+    vv, b, a = float(v), float(beta), float(alpha)
+    l1, l2 = p.l1, p.l2
+    cos, sin = math.cos, math.sin
+    l2ca = l2 * cos(a)  # the denominator's l2 cos(alpha)
+    s0, s1, s2, s3 = (float(c) for c in x)
+    inputs = [float(u) for u in plan]
+    rows = [(s0, s1, s2)]
+    try:
+        for n in range(horizon):
+            gd = inputs[min(n, len(inputs) - 1)]
+            l2gdca = l2 * gd * cos(a)  # theta1' numerator's l2 gamma_dot cos(alpha), left to right
+            for _ in range(substeps):
+                # k1..k4 of rk4_step: theta1' depends on gamma only (k2 and k3 share it), x1', y1'
+                # on theta1; gamma' = gamma_dot
+                g2, g4 = s3 + h2 * gd, s3 + dt * gd
+                c1 = (vv * sin(s3 + b - a) + l2gdca) / _den(l1 * cos(s3 - a) + l2ca)
+                a1, b1 = vv * cos(s2 + b), vv * sin(s2 + b)
+                c2 = (vv * sin(g2 + b - a) + l2gdca) / _den(l1 * cos(g2 - a) + l2ca)
+                th = s2 + h2 * c1
+                a2, b2 = vv * cos(th + b), vv * sin(th + b)
+                c3 = c2
+                th = s2 + h2 * c2
+                a3, b3 = vv * cos(th + b), vv * sin(th + b)
+                c4 = (vv * sin(g4 + b - a) + l2gdca) / _den(l1 * cos(g4 - a) + l2ca)
+                th = s2 + dt * c3
+                a4, b4 = vv * cos(th + b), vv * sin(th + b)
+                s0 = s0 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+                s1 = s1 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                s2 = s2 + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+                s3 = s3 + h6 * (gd + 2.0 * gd + 2.0 * gd + gd)
+            rows.append((s0, s1, s2))
+    except (ArithmeticError, ValueError):  # a singular pose, an overflow: publish nothing rather than crash
+        return np.zeros((0, 3))
+    out = np.array(rows, dtype=np.float64)
+    if not np.all(np.isfinite(out)):
+        return np.zeros((0, 3))
+    return out
+
+
+def _den(den: float) -> float:
+    """``kinematics._denominator``'s singularity check (raises ZeroDivisionError when singular)."""
+    if abs(den) < 1e-12:
+        raise ZeroDivisionError("singular configuration")
+    return den
+
+
+def predict_path_reference(
+    pose: NDArray[np.float64],
+    v: float,
+    u_plan: NDArray[np.float64],
+    p: VehicleParams,
+    ts: float,
+    horizon: int,
+    beta: float = 0.0,
+    alpha: float = 0.0,
+    substeps: int = 4,
+) -> NDArray[np.float64]:
+    """:func:`predict_path` with ``rk4_step`` on arrays (the reference its floats are tested against).
     """
     x = np.asarray(pose, dtype=np.float64).reshape(4)
     plan = np.asarray(u_plan, dtype=np.float64).ravel()
@@ -367,7 +460,13 @@ def predict_path(
 
 
 def controller_from_config(cfg: ControllerConfig, p: VehicleParams, ts: float, **overrides: Any) -> PathController:
-    """:meth:`PathController.build` from a scenario's ``ControllerConfig`` (+ overrides)."""
+    """:meth:`PathController.build` from a scenario's ``ControllerConfig`` (+ overrides).
+
+    A scenario's controller section has its fidelity switches resolved already
+    (``artveh_model.scenario.fidelity``); a bare section's null switches take the default
+    fidelity's values (``extended``).
+    """
+    cfg = resolve_section("controller", cfg, DEFAULT_FIDELITY)
     kind = overrides.pop("kind", cfg.type)
     if kind == "open_loop":
         raise MpcConfigError("an open-loop controller config has no MPC")
@@ -386,6 +485,10 @@ def controller_from_config(cfg: ControllerConfig, p: VehicleParams, ts: float, *
         min_dwell=cfg.min_dwell,
         slip_compensation=cfg.slip_compensation,
         backend=cfg.backend,  # None: artveh_mpc.backends.DEFAULT_BACKEND
+        design_speed_rule=cfg.design_speed_rule,
+        speed_bands=cfg.speed_bands,
+        alpha_rule=cfg.alpha_rule,
+        curvature_variable=cfg.curvature_variable,
     )
     args.update(overrides)
     return PathController.build(p, ts, **args)

@@ -23,6 +23,12 @@ from artveh_mpc.controller import PathController
 SCEN = Path(__file__).resolve().parents[2] / "artveh_sim" / "scenarios"
 
 
+def _load(name: str, fidelity: str = "extended"):
+    """A shipped scenario under ``fidelity``: the files say ``thesis``; these acceptance tests are of
+    our extended controller unless they say otherwise."""
+    return load_scenario(SCEN / name).with_fidelity(fidelity)
+
+
 def _report(label, r):
     s = r.summary()
     print(f"\n{label}: RMS {s['rms_ed']:.4f} m, max {s['max_ed']:.4f} m, |gamma| max {s['max_abs_gamma']:.3f}, "
@@ -33,7 +39,7 @@ def _report(label, r):
 
 @pytest.fixture(scope="module")
 def paper_c():
-    return load_scenario(SCEN / "paper_c_circle_switching.yaml")
+    return _load("paper_c_circle_switching.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -67,11 +73,11 @@ def test_paper_c_condensed_backend_closes_the_loop_as_the_sparse_one(paper_c, pa
 
 
 def test_paper_c_single_controller_2_fails_as_the_thesis_says(paper_c, paper_c_switching):
-    r = simulate_scenario(load_scenario(SCEN / "paper_c_circle_single.yaml"))
+    r = simulate_scenario(_load("paper_c_circle_single.yaml"))
     s = _report("paper C single 2", r)
     assert r.finite and np.all(r.mode == 2)
     assert s["max_abs_gamma"] <= paper_c.vehicle.max_articulation + 1e-9
-    # tuned for 0.5 m/s: at 2-3 m/s it oscillates against the articulation bound
+    # linearised at 0.5 m/s (band centre): at 2-3 m/s it oscillates against the articulation bound
     assert s["rms_ed"] > 5 * paper_c_switching.rms_ed
     assert s["max_ed"] > 0.3
 
@@ -85,11 +91,11 @@ def test_paper_c_thesis_literal_state_leaves_a_slip_offset(paper_c, paper_c_swit
 
 
 def test_paper_b_switching_and_single():
-    sw = simulate_scenario(load_scenario(SCEN / "paper_b_circle_switching.yaml"))
+    sw = simulate_scenario(_load("paper_b_circle_switching.yaml"))
     s = _report("paper B switching", sw)
     assert sw.finite and s["rms_ed"] <= 0.10 and s["max_ed"] <= 0.30 and s["max_level"] <= 1
     assert set(np.unique(sw.mode)) == {1, 2, 3}
-    one = simulate_scenario(load_scenario(SCEN / "paper_b_circle_single.yaml"))
+    one = simulate_scenario(_load("paper_b_circle_single.yaml"))
     s1 = _report("paper B single 1", one)
     assert one.finite and np.all(one.mode == 1) and s1["max_level"] <= 1
 

@@ -12,6 +12,8 @@ speed: [{t: 0.0, v: 0.3}]
 slip:
   front: 0.174533
   rear: 0.174533
+# The thesis as written (artveh_model.scenario.fidelity); 'extended' gives our extensions.
+fidelity: thesis
 controller:
   type: open_loop
   articulation_rate:

@@ -45,4 +45,6 @@ slip:
     - {t: 350.0, value: 0.1}
     - {t: 375.0, value: 0.02}
 reference: {type: circle, center: [0.0, 11.0], radius: 11.0, direction: ccw}
+# The thesis as written (artveh_model.scenario.fidelity); 'extended' gives our extensions.
+fidelity: thesis
 controller: {type: single, table: paper_b, index: 1}

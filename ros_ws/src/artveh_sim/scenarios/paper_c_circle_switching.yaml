@@ -43,4 +43,6 @@ slip:
     - {t: 1150.0, value: 0.08}
   rear: coupled
 reference: {type: circle, center: [0.0, 30.0], radius: 30.0, direction: ccw}
+# The thesis as written (artveh_model.scenario.fidelity); 'extended' gives our extensions.
+fidelity: thesis
 controller: {type: switching, table: paper_c}

@@ -14,12 +14,13 @@ from typing import Any
 
 from .criteria import REPORT_SCHEMA, criteria_dict
 from .document import render_html, render_markdown
+from .fidelity import StudyRow, fidelity_label, is_variant, write_linearisation, write_study, write_switches
 from .formatting import cell, jsonable
 from .papers import paper_of
 from .records import RunRecord
 from .section_a import write_paper_a
-from .section_d import write_paper_d
-from .section_tracking import write_tracking
+from .section_d import write_paper_d, write_paper_d_variants
+from .section_tracking import write_tracking, write_tracking_variants
 from .verdicts import Verdict, tally
 from .writer import ReportWriter
 
@@ -54,16 +55,18 @@ def runs_rows(records: Mapping[str, RunRecord]) -> list[list[str]]:
 
 
 def summary_rows(verdicts: Sequence[Verdict]) -> list[list[str]]:
-    """The summary table: paper, experiment, verdict and sentence of every verdict."""
-    return [[f"Paper {v.paper}", v.experiment, v.label, v.sentence] for v in verdicts]
+    """The summary table: paper, experiment, fidelity, verdict and sentence of every verdict."""
+    return [[f"Paper {v.paper}", v.experiment, v.fidelity or "-", v.label, v.sentence] for v in verdicts]
 
 
-def _write_sections(w: ReportWriter, papers: Sequence[str], meta: Mapping[str, Any]) -> None:
+def _write_sections(w: ReportWriter, papers: Sequence[str], meta: Mapping[str, Any],
+                    study: Sequence[StudyRow] | None = None, study_note: str = "") -> None:
     by_paper: dict[str, list[RunRecord]] = {k: [] for k in "ABCD"}
+    variants: dict[str, list[RunRecord]] = {k: [] for k in "ABCD"}
     for r in sorted(w.records.values(), key=lambda r: r.name):
         k = paper_of(r.name)
         if k is not None:
-            by_paper[k].append(r)
+            (variants if is_variant(r.name) else by_paper)[k].append(r)
     d = w.doc
     d.h(1, "artveh: reproduction of T. Nayl's 2013 licentiate thesis")
     d.p("Modeling, Control and Path Planning for an Articulated Vehicle (Luleå University of Technology, "
@@ -79,20 +82,35 @@ def _write_sections(w: ReportWriter, papers: Sequence[str], meta: Mapping[str, A
     d.p("; ".join(info), "note")
     summary_at = len(d.blocks)  # the summary goes here once the sections have made their verdicts
     failed = [r for r in w.records.values() if r.failed]
+    write_switches(w)
     for key in papers:
         recs = by_paper.get(key, [])
+        # Paper D's beyond-the-thesis arenas (no paper_ prefix) label their own checks (section_d).
+        w.fidelity = "any" if key == "A" else fidelity_label([r for r in recs if r.name.startswith("paper_")] or recs)
         if key == "A":
             write_paper_a(w, recs)
         elif key in ("B", "C"):
             write_tracking(w, key, recs)
         else:
             write_paper_d(w, recs)
+        if variants[key]:
+            w.fidelity = fidelity_label(variants[key])
+            (write_paper_d_variants(w, variants[key]) if key == "D" else
+             write_tracking_variants(w, key, variants[key]))
+        if key == "C":
+            w.fidelity = None
+            if study is not None:
+                write_study(w, study, study_note)
+            w.safe_block(lambda: write_linearisation(w), "linearisation table")
+    w.fidelity = None
     d.h(2, "All runs", "runs")
     d.table(["scenario", "outcome", "sim time [s]", "wall time [s]", "real-time factor", "", "run directory"],
             runs_rows(w.records))
     head: list[tuple[Any, ...]] = [("h", 2, "Summary", "summary")]
-    head.append(("p", f"{tally(w.verdicts)}. {len(w.records)} runs, {len(failed)} failed to run.", None))
-    head.append(("table", ["paper", "experiment", "verdict", "sentence"], summary_rows(w.verdicts)))
+    head.append(("p", f"{tally(w.verdicts)}. {len(w.records)} runs, {len(failed)} failed to run. Thesis as written "
+                      f"(fidelity thesis, and verdicts where no switch applies): {tally(w.verdicts, 'thesis')}. "
+                      f"Extended: {tally(w.verdicts, 'extended')}.", None))
+    head.append(("table", ["paper", "experiment", "fidelity", "verdict", "sentence"], summary_rows(w.verdicts)))
     if failed:
         head.append(("p", "Failed runs (details under 'All runs'): " + "; ".join(
             f"{r.name} ({r.failure_text(160)})" for r in failed), "failed"))
@@ -131,7 +149,8 @@ def _git_commit(root: Path) -> str | None:
 
 def build_report(records: Mapping[str, RunRecord], out_dir: str | os.PathLike[str], *,
                  papers: Sequence[str] = ("A", "B", "C", "D"), wall_time_s: float | None = None,
-                 jobs: int | None = None, command: str | None = None) -> ReportResult:
+                 jobs: int | None = None, command: str | None = None,
+                 study: Sequence[StudyRow] | None = None, study_note: str = "") -> ReportResult:
     """Write ``index.md``, ``index.html``, ``figures/*.png`` and ``metrics.json`` to ``out_dir``.
 
     Args:
@@ -141,6 +160,8 @@ def build_report(records: Mapping[str, RunRecord], out_dir: str | os.PathLike[st
         wall_time_s: Total wall time of the reproduction, for the header.
         jobs: Parallel runs used, for the header.
         command: The command line, for metrics.json.
+        study: The Paper C fixed-controller study (:class:`.fidelity.StudyRow`; None: not run).
+        study_note: A sentence on how the study was run (duration, engine time), for its section.
 
     Returns:
         What was written, with the verdicts and the failed runs.
@@ -153,7 +174,7 @@ def build_report(records: Mapping[str, RunRecord], out_dir: str | os.PathLike[st
     w = ReportWriter(records, out)
     meta = {"generated": time.strftime("%Y-%m-%d %H:%M:%S"), "commit": _git_commit(Path(__file__).resolve().parent),
             "host": platform.node() or None, "cpus": os.cpu_count(), "jobs": jobs, "wall_time_s": wall_time_s}
-    _write_sections(w, list(papers), meta)
+    _write_sections(w, list(papers), meta, study, study_note)
     md = out / "index.md"
     md.write_text(render_markdown(w.doc))
     hp = out / "index.html"

@@ -7,7 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["RunRecord", "controller_label", "controller_of", "has_bag", "join_notes", "load_record"]
+#: run_scenario's exit code of a completed run with a collision (artveh_bringup.outcome.EXIT_COLLISION).
+COLLISION_EXIT = 4
+
+__all__ = ["COLLISION_EXIT", "RunRecord", "controller_label", "controller_of", "has_bag", "join_notes", "load_record"]
 
 
 @dataclass
@@ -48,9 +51,15 @@ class RunRecord:
         """The run failed to run (not: its result disagrees with the thesis)."""
         if self.error is not None or self.run is None:
             return True
-        if self.exit_code not in (None, 0):
+        if self.exit_code not in (None, 0) and not self.collided_run:
             return True
         return self.outcome in ("failed", "interrupted")
+
+    @property
+    def collided_run(self) -> bool:
+        """A run that completed with a collision (run_scenario's exit 4, outcome ``collision``): a
+        result to judge, not a failure to run."""
+        return self.exit_code == COLLISION_EXIT and self.outcome == "collision"
 
     def failure_text(self, limit: int | None = None) -> str:
         """Why it failed, in one line (cut to ``limit`` characters when given)."""
@@ -59,7 +68,7 @@ class RunRecord:
             parts.append(self.error)
         if self.summary is not None and self.summary.get("failure"):
             parts.append(str(self.summary["failure"]))
-        if self.exit_code not in (None, 0):
+        if self.exit_code not in (None, 0) and not self.collided_run:
             parts.append(f"run_scenario.py exit code {self.exit_code}")
         if not parts and self.run is None:
             parts.append("no readable bag")

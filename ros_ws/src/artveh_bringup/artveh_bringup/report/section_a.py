@@ -10,6 +10,7 @@ from .figures import fig_per_curves, fig_per_surfaces, fig_slip_paths, fig_slip_
 from .formatting import and_list
 from .paper_a import compare_with_twin, slip_groups, verdict_slip_paths, verdict_slip_rmse
 from .per import per_derived, per_fig8_data, per_fig9_data, per_fig10_data, per_table_rows, verdict_per
+from .rear_speed import write_rear_speed
 from .records import RunRecord, join_notes
 from .tables import metrics_table, slip_rows
 from .writer import ReportWriter
@@ -63,6 +64,7 @@ def write_paper_a(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
         w.doc.table(*metrics_table(table_recs, slip_rows(per_run)))
     else:
         w.doc.p("No Paper A path scenario was found among the runs.")
+    write_rear_speed(w, [r for g in groups.values() for r in g.values()])
     write_per(w)
 
 

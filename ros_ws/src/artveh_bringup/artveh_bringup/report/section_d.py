@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from functools import partial
 
+from .fidelity import fidelity_label, mark_variant
 from .figures import fig_arena, fig_sweep_bars
 from .navigation import SweepPoint, arenas_of, sweep_point, verdict_dmin_sweep, verdict_navigation
 from .papers import PAPERS
@@ -13,7 +14,7 @@ from .tables import NAV_ROWS, metrics_table
 from .verdicts import Verdict
 from .writer import ReportWriter
 
-__all__ = ["write_paper_d"]
+__all__ = ["write_paper_d", "write_paper_d_variants"]
 
 
 def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
@@ -61,7 +62,11 @@ def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
             w.add_verdicts([verdict_navigation(f"{label}, d_min sweep runs", arena.sweep),
                             verdict_dmin_sweep(pts)])
     w.doc.p("Not reproduced as a run: Paper D Fig 6, a geometric illustration of Bezier smoothing with 3, 4 "
-            "and 6 control points (the planner's smoothing is unit-tested in artveh_planner).", "note")
+            "and 6 control points (the planner's smoothing is unit-tested in artveh_planner; its waypoints are "
+            "not given). Nor Fig 2, the open-loop demonstration: its caption (start [0 0 0 -10 deg], V = 1 m/s, "
+            "gamma = 0 deg for 5 s then 3.5 deg for 6 s, 'to reach the goal point at [20 2]') cannot be built as "
+            "written: 11 s at 1 m/s cover 11 m, not the 20 m to the goal, and whether 3.5 deg is an angle or a "
+            "rate per second is lost in the text.", "note")
     if not sweep_points:
         w.add_verdicts([Verdict("D", "Fig 10 d_min sweep", "a large d_min makes the path oscillate", "-",
                                 None, "No d_min sweep (same arena, start and goal, different d_min) was "
@@ -83,4 +88,33 @@ def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
                           f"{r.name}: obstacles, sensed points, both bodies' paths, start, goal and the d_min "
                           "circle at the closest approach; metres.")
         w.doc.table(*metrics_table(beyond, NAV_ROWS))
-        w.add_verdicts([verdict_navigation(r.name, [r], beyond=True) for r in beyond])
+        checks = [verdict_navigation(r.name, [r], beyond=True) for r in beyond]
+        for v, r in zip(checks, beyond):
+            v.fidelity = fidelity_label([r])
+        w.add_verdicts(checks)
+
+
+def write_paper_d_variants(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
+    """Paper D's arenas under the other fidelity: metrics and the same verdicts, marked."""
+    fid = fidelity_label(recs) or "unknown"
+    w.doc.h(3, f"The same arenas, fidelity {fid}", f"paper-d-{fid}")
+    w.doc.p("Each Paper D scenario again with fidelity: " + fid + " (Scenario.with_fidelity), run on the core "
+            "engine (artveh_bringup.core_run, bit-identical series; no bag). Verdicts by the same criteria, "
+            f"marked [{fid}].")
+    w.failed_list(recs)
+    thesis = [r for r in recs if r.name.startswith("paper_d_")]
+    beyond = [r for r in recs if not r.name.startswith("paper_d_")]
+    ok = [r for r in thesis if not r.failed and r.run.scenario is not None]
+    vs: list[Verdict] = []
+    for arena in arenas_of(ok):
+        if arena.single:
+            vs.append(verdict_navigation(arena.label, arena.single))
+        if arena.sweep:
+            vs += [verdict_navigation(f"{arena.label}, d_min sweep runs", arena.sweep),
+                   verdict_dmin_sweep([sweep_point(r) for r in arena.sweep])]
+    if thesis:
+        w.doc.table(*metrics_table(thesis, NAV_ROWS))
+    w.add_verdicts(mark_variant(vs, fid))
+    if beyond:
+        w.doc.table(*metrics_table(beyond, NAV_ROWS))
+        w.add_verdicts(mark_variant([verdict_navigation(r.name, [r], beyond=True) for r in beyond], fid))

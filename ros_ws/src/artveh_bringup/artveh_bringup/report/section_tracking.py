@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from .fidelity import fidelity_label, mark_variant
 from .figures import fig_tracking_errors, fig_tracking_paths, fig_tracking_signals
 from .formatting import and_list
 from .records import RunRecord
@@ -10,7 +11,7 @@ from .tables import TRACK_ROWS, metrics_table
 from .tracking import split_by_controller, verdict_switching
 from .writer import ReportWriter
 
-__all__ = ["write_tracking"]
+__all__ = ["write_tracking", "write_tracking_variants"]
 
 #: Paper C: the fixed controller the thesis says fails to track (the others: "go unstable").
 PAPER_C_FAILING_CONTROLLER = 2
@@ -48,8 +49,23 @@ def write_tracking(w: ReportWriter, key: str, recs: Sequence[RunRecord]) -> None
     if comp:
         w.doc.p(f"Context: in {and_list(comp)} the MPC forms its error state with the measured slip (scenario "
                 "key controller.slip_compensation: true; artveh_mpc.feedback), for the single controller as "
-                "for the switching one. The thesis' controllers differ only in their linearisation; no run "
-                "with the compensation off is shipped, so how much of a single controller's result comes "
-                "from it is not measured here.", "note")
+                "for the switching one; the runs under the other fidelity (below, when run) show its effect.",
+                "note")
     if not recs:
         w.doc.p(f"No Paper {key} scenario was found among the runs.")
+
+
+def write_tracking_variants(w: ReportWriter, key: str, recs: Sequence[RunRecord]) -> None:
+    """Paper ``key``'s runs under the other fidelity: their metrics and the same verdicts, marked."""
+    fid = fidelity_label(recs) or "unknown"
+    w.doc.h(3, f"The same runs, fidelity {fid}", f"paper-{key.lower()}-{fid}")
+    w.doc.p(f"Each Paper {key} scenario again with fidelity: {fid} (Scenario.with_fidelity: the switches the "
+            "file sets stay, the others follow the fidelity), run on the core engine (artveh_bringup.core_run: "
+            "the graph's cores in one process, bit-identical series; no bag). The verdicts are computed by the "
+            f"same criteria from these numbers, marked [{fid}].")
+    w.failed_list(recs)
+    sw, singles = split_by_controller(recs)
+    w.doc.table(*metrics_table(sw + singles, TRACK_ROWS))
+    w.add_verdicts(mark_variant(verdict_switching(key, sw[0] if sw else None, singles,
+                                                  fails_index=PAPER_C_FAILING_CONTROLLER if key == "C" else None),
+                                fid))

@@ -46,7 +46,12 @@ COMMON_ROWS: list[Row] = [
 ]
 TRACK_ROWS: list[Row] = [
     ("controller", lambda r: controller_label(r)),
+    ("fidelity", lambda r: r.run.scenario.fidelity),
     ("MPC state formed with the measured slip", lambda r: r.run.scenario.controller.slip_compensation),
+    ("design speeds / speed bands", lambda r: f"{r.run.scenario.controller.design_speed_rule} / "
+                                              f"{r.run.scenario.controller.speed_bands}"),
+    ("alpha0 rule / curvature variable", lambda r: f"{r.run.scenario.controller.alpha_rule} / "
+                                                   f"{r.run.scenario.controller.curvature_variable}"),
     ("RMS e_d [m]", metric("ed_rms_m")),
     ("max |e_d| [m]", metric("ed_max_m")),
     ("RMS e_h [rad]", metric("eh_rms_rad")),
@@ -64,6 +69,7 @@ TRACK_ROWS: list[Row] = [
     ("front path length [m]", metric("path_length_front_m")),
 ] + COMMON_ROWS
 NAV_ROWS: list[Row] = [
+    ("fidelity", lambda r: r.run.scenario.fidelity),
     ("d_min [m]", lambda r: r.run.scenario.planner.safe_distance),
     ("goal reached", metric("goal_reached")),
     ("time to goal [s]", metric("goal_time_s")),

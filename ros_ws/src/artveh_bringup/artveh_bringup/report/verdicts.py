@@ -28,6 +28,9 @@ class Verdict:
         agree: True, False, or None (could not be judged).
         sentence: The plain sentence for the report, with the numbers.
         numbers: The numbers it was decided on.
+        beyond: A check beyond the thesis (not a verdict on it).
+        fidelity: The runs' fidelity (``thesis``, ``extended``; ``any`` when no fidelity switch
+            applies, e.g. open loop or the model; None: not stated).
     """
 
     paper: str
@@ -38,6 +41,7 @@ class Verdict:
     sentence: str
     numbers: dict[str, Any] = field(default_factory=dict)
     beyond: bool = False
+    fidelity: str | None = None
 
     @property
     def label(self) -> str:
@@ -50,11 +54,19 @@ class Verdict:
         return {"paper": self.paper, "experiment": self.experiment, "claim": self.claim,
                 "criterion": self.criterion, "agree": None if self.beyond else self.agree,
                 "passed": self.agree if self.beyond else None, "verdict": self.label,
-                "sentence": self.sentence, "numbers": jsonable(self.numbers)}
+                "sentence": self.sentence, "numbers": jsonable(self.numbers), "fidelity": self.fidelity}
 
 
-def tally(verdicts: Sequence[Verdict]) -> str:
-    """'N verdicts: a agree, d disagree, n not judged' (+ the beyond-the-thesis checks)."""
+def tally(verdicts: Sequence[Verdict], fidelity: str | None = None) -> str:
+    """'N verdicts: a agree, d disagree, n not judged' (+ the beyond-the-thesis checks).
+
+    Args:
+        verdicts: The verdicts.
+        fidelity: Count only those of this fidelity (and those where none applies, ``any``);
+            None: all.
+    """
+    if fidelity is not None:
+        verdicts = [v for v in verdicts if v.fidelity in (fidelity, "any")]
     th = [v for v in verdicts if not v.beyond]
     bt = [v for v in verdicts if v.beyond]
     text = (f"{len(th)} verdicts on the thesis: {sum(v.agree is True for v in th)} agree, "

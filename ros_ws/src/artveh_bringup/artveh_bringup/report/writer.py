@@ -35,6 +35,8 @@ class ReportWriter:
         self.verdicts: list[Verdict] = []
         self.figures: list[Path] = []
         self.extra: dict[str, Any] = {}
+        #: Stamped on every verdict added without a fidelity (the section's runs' fidelity).
+        self.fidelity: str | None = None
 
     def figure(self, fig: Figure, name: str, caption: str) -> None:
         """Save ``fig`` as ``figures/<name>.png`` and put it in the document with its caption."""
@@ -51,9 +53,18 @@ class ReportWriter:
             return
         self.figure(fig, name, caption)
 
+    def safe_block(self, make: Callable[[], None], what: str) -> None:
+        """Run ``make`` (it writes into the document); a failure is named in the document instead."""
+        try:
+            make()
+        except Exception as exc:  # noqa: BLE001 - one bad block must not lose the report
+            self.doc.p(f"The {what} could not be written: {type(exc).__name__}: {exc}", "failed")
+
     def add_verdicts(self, vs: Iterable[Verdict]) -> None:
         """Keep the verdicts and put them in the document."""
         for v in vs:
+            if v.fidelity is None:
+                v.fidelity = self.fidelity
             self.verdicts.append(v)
             self.doc.verdict(v)
 

@@ -24,6 +24,7 @@ from ..slip import (
 )
 from . import limits as L
 from ._base import _MULTIPLE_TOL, _TWO_PI, _check_schedule, _KeyedError, _Model, _Seq
+from .fidelity import DEFAULT_FIDELITY, Fidelity, resolve_section
 from .sections import (
     CircleObstacle,
     CircleReference,
@@ -40,6 +41,7 @@ from .sections import (
     TerrainSlipSpec,
     VehicleConfig,
 )
+from .sensing import Estimation, SensorsConfig, check_sensors
 
 
 class Scenario(_Model):
@@ -78,6 +80,15 @@ class Scenario(_Model):
         default_factory=ControllerConfig, description="controller settings"
     )
     stop_on_collision: bool = Field(False, description="end the run at the first collision")
+    fidelity: Fidelity = Field(
+        DEFAULT_FIDELITY, description="thesis: the thesis as written; extended: our extensions; sets every "
+        "section switch left null (controller.slip_compensation, design_speed_rule, speed_bands, alpha_rule, "
+        "curvature_variable, planner ...; table: artveh_model.scenario.fidelity.SWITCHES)")
+    sensors: SensorsConfig = Field(
+        default_factory=SensorsConfig,
+        description="vehicle-state sensors (pose, articulation, speed, gyro); off by default")
+    estimation: Estimation = Field("truth", description="the converter and MPC read the plant's truth or the "
+                                   "estimator's estimates (truth | estimated)")
 
     @field_validator("name")
     @classmethod
@@ -95,6 +106,7 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
+        self._resolve_fidelity()
         ratio = self.control_period / self.sim_step
         k = round(ratio)
         if k < 1 or abs(self.control_period - k * self.sim_step) > _MULTIPLE_TOL:
@@ -122,8 +134,28 @@ class Scenario(_Model):
                 f"type '{self.controller.type}' needs a reference or a goal",
             )
         self._check_open_loop_rate()
+        check_sensors(self.sensors, self.sim_step, self.estimation)
         self._check_geometry()
         return self
+
+    def _resolve_fidelity(self) -> None:
+        """Fill every null switch of the sections from ``fidelity`` (:mod:`.fidelity`).
+
+        The model is frozen; the resolved sections replace the given ones once, here, so every
+        consumer sees concrete values (``model_copy(update=...)`` of a Scenario does not re-resolve:
+        parse the data again to change the fidelity).
+        """
+        for name in ("controller", "planner"):
+            self.__dict__[name] = resolve_section(name, getattr(self, name), self.fidelity)
+
+    def with_fidelity(self, fidelity: str) -> Scenario:
+        """The same scenario file under another ``fidelity``: the switches the file sets stay, the
+        others follow ``fidelity`` (``"thesis"`` or ``"extended"``).
+
+        Raises:
+            pydantic.ValidationError: An unknown fidelity.
+        """
+        return type(self).model_validate({**self.model_dump(exclude_unset=True), "fidelity": fidelity})
 
     def _check_open_loop_rate(self) -> None:
         """An open-loop rate the plant would refuse (:meth:`VehicleParams.full_range_rate`)."""

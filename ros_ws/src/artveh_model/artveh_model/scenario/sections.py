@@ -388,7 +388,9 @@ class PlannerConfig(_Model):
     )
     lookahead_steps: int = Field(12, ge=2, le=1000, description="waypoints generated ahead per update")
     footprint_check: bool = Field(True, description="check both bodies' footprints, not only P1")
-    boundary_following: bool = Field(True, description="follow obstacle boundaries when blocked")
+    boundary_following: bool | None = Field(
+        None, description="follow obstacle boundaries when trapped (loop or stall); null: follow fidelity "
+        "(thesis: false, extended: true)")
     cluster_radius: float = Field(0.3, ge=L.MIN_SPACING, le=L.MAX_DISTANCE,
         description="scan points closer than this merge [m]")
     # Beyond the thesis (artveh_planner.bug.config.BugPlannerConfig documents each in full).
@@ -458,6 +460,35 @@ class PlannerConfig(_Model):
     check_spacing: float = Field(0.2, ge=L.MIN_SPACING, le=10.0,
         description="spacing of the exact footprint check along the path [m]")
     map_resolution: float = Field(0.1, ge=L.MIN_SPACING, le=10.0, description="cell of the obstacle map [m]")
+    # Fidelity switches of the planner (artveh_model.scenario.fidelity; the config documents each).
+    small_turn: bool | None = Field(
+        None, description="Paper D flowchart: obstacle within d_min but not in front: a small turn away from it; "
+        "null: follow fidelity (thesis: true, extended: false)")
+    small_turn_angle: float = Field(0.1, gt=0, le=math.pi, description="the small turn's change of beta [rad]")
+    smoothing: Literal["bezier", "bspline"] | None = Field(
+        None, description="bezier: eq 9 as written (windows of bezier_points waypoints, each one Bezier curve); "
+        "bspline: the B-spline of eq 9 pieces (ours); null: follow fidelity (thesis: bezier, extended: bspline)")
+    fallback_fan: bool | None = Field(
+        None, description="our constant-curvature fallback fan when the Paper D path is blocked; "
+        "null: follow fidelity (thesis: false, extended: true)")
+    escape_circle: bool | None = Field(
+        None, description="our preference for paths with room for a full turn at their end; "
+        "null: follow fidelity (thesis: false, extended: true)")
+    arc_fallback: bool | None = Field(
+        None, description="our fallback to the waypoints' exact arcs when the smoothed path breaks the curvature "
+        "limit or the clearance; null: follow fidelity (thesis: false, extended: true)")
+    escape_search: bool | None = Field(
+        None, description="our hybrid-A* escape when trapped (issue 14); null: follow fidelity "
+        "(thesis: false, extended: true)")
+    escape_max_expansions: int = Field(20000, ge=1, le=10**7, description="expansion budget of one escape search")
+    escape_max_time: float = Field(10.0, gt=0, le=60.0,
+        description="wall-time budget of one escape search (a safety bound) [s]")
+    escape_retry_distance: float = Field(2.0, gt=0, le=L.MAX_DISTANCE,
+        description="after a search that spent its budget, travel before the next [m]")
+    escape_deviation: float = Field(1.0, gt=0, le=L.MAX_DISTANCE,
+        description="while escaping, P1 farther than this from the path searches again [m]")
+    escape_blocked_updates: int = Field(5, ge=1, le=L.MAX_COUNT,
+        description="consecutive plans without a clear candidate that count as trapped")
 
 
 class ControllerConfig(_Model):
@@ -501,10 +532,33 @@ class ControllerConfig(_Model):
         description="bound on |gamma_dot| in the MPC [rad/s]; null: vehicle.max_articulation_rate "
         "if set, else unbounded",
     )
-    slip_compensation: bool = Field(
-        True,
+    # Fidelity switches (artveh_model.scenario.fidelity): null follows the scenario's fidelity.
+    slip_compensation: bool | None = Field(
+        None,
         description="form the MPC state with the measured slip (course heading error e_h + beta, "
-        "slip steady-turn curvature; artveh_mpc.feedback); false: the converter's errors as they are",
+        "slip steady-turn curvature; artveh_mpc.feedback); false: the converter's errors as they are; "
+        "null: follow fidelity (thesis: false, extended: true)",
+    )
+    design_speed_rule: Literal["centre", "thesis"] | None = Field(
+        None,
+        description="Paper C design speeds: centre (band centres 0.5, 1.5, 2.5 m/s) or thesis (1, 2, 3 m/s); "
+        "null: follow fidelity (thesis: thesis, extended: centre)",
+    )
+    speed_bands: Literal["table", "upper_closed"] | None = Field(
+        None,
+        description="Paper C speed bands: table (lo <= v < hi, as printed) or upper_closed (lo < v <= hi); "
+        "null: follow fidelity (thesis: upper_closed, extended: table)",
+    )
+    alpha_rule: Literal["coupled", "coupled_opposite", "opposite", "zero"] | None = Field(
+        None,
+        description="nominal rear slip alpha0 of Paper C's controllers (artveh_mpc.bank.alpha_nominal); "
+        "null: follow fidelity (thesis: coupled_opposite, extended: coupled)",
+    )
+    curvature_variable: Literal["steady", "paper_b"] | None = Field(
+        None,
+        description="third MPC state: steady (Paper C's ec_hat) or paper_b (Paper B's eq 19 change of "
+        "variable; artveh_mpc.feedback); null: follow fidelity (thesis: paper_b for the paper_b model, "
+        "else steady; extended: steady)",
     )
     backend: Literal["condensed", "sparse"] | None = Field(
         None,
