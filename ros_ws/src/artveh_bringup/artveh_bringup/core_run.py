@@ -69,6 +69,8 @@ class CoreRun:
         end_reason: The plant's end reason (``duration``, ``goal``, ``unreachable``, ``stop_requested``).
         wall_s: Wall time of the loop [s].
         cpu_s: CPU time of this process during the loop [s] (insensitive to other processes).
+        planner_updates: Per planner update: (wall time [s], thread CPU time [s], it made a new
+            plan, it ran an escape search) (measured, never behaviour).
     """
 
     scenario: Any
@@ -79,6 +81,7 @@ class CoreRun:
     end_reason: str = ""
     wall_s: float = 0.0
     cpu_s: float = 0.0
+    planner_updates: list[tuple[float, float, bool, bool]] = field(default_factory=list)
 
     @property
     def sim_s(self) -> float:
@@ -205,7 +208,11 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
             assert sensor is not None
             scan = sensor.scan(ns, x, y, theta)
             pts = scan_points_map(scan, x, y, theta, max_range=planner.config.sensing_range)
+            searches = len(planner.search_times)
+            w0, c0u = time.perf_counter(), time.thread_time()
             res = planner.update(ns / NS_PER_S, (x, y, theta, gamma), v, pts, scan_missing=pts is None)
+            run.planner_updates.append((time.perf_counter() - w0, time.thread_time() - c0u, res.replanned,
+                                        len(planner.search_times) > searches))
             run.planner.append((ns, {"mode": res.mode, **res.status_values(), "source": "navigation", "rejected": 0},
                                 _WARN if res.mode == "unreachable" else _OK, res.mode))
             path = path_points(_path_msg(res.path))

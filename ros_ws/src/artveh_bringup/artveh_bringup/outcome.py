@@ -6,8 +6,10 @@ the ending (or the start-up error, or the user's interrupt) into the :class:`Out
 ``summary.json`` and the exit code.
 
 Outcomes: ``duration``, ``goal_reached``, ``unreachable``, ``stopped`` (the plant stopped the
-vehicle on the MPC's ``stop_requested``), ``collision`` (the run completed: exit 0);
-``failed`` (a node died, the graph did not connect, simulation time stalled: exit 3);
+vehicle on the MPC's ``stop_requested``) (the run completed: exit 0); ``collision`` (the run
+completed but a body overlapped an obstacle at some time: exit 4, whatever happened after it,
+even ``goal_reached``: a run that collided is not a success; ``Outcome.ended`` keeps how it
+ended); ``failed`` (a node died, the graph did not connect, simulation time stalled: exit 3);
 ``interrupted`` (exit 130; 143 for SIGTERM).
 """
 from __future__ import annotations
@@ -17,10 +19,13 @@ from dataclasses import dataclass
 
 from .errors import EXIT_INTERRUPTED, EXIT_NODE_FAILED, EXIT_OK
 
-__all__ = ["Ending", "NodeDeath", "Observation", "Outcome", "check", "conclude", "ending_of_plant"]
+__all__ = ["COLLISION", "EXIT_COLLISION", "Ending", "NodeDeath", "Observation", "Outcome", "check", "conclude",
+           "ending_of_plant"]
 
 #: The outcome of a run that did not complete.
 FAILED = "failed"
+#: The outcome of a completed run in which a body overlapped an obstacle, and its exit code.
+COLLISION, EXIT_COLLISION = "collision", 4
 #: The outcome of a run the user interrupted, and its failure text.
 INTERRUPTED, INTERRUPTED_TEXT = "interrupted", "interrupted by the user"
 
@@ -59,19 +64,24 @@ class Observation:
 
 @dataclass(frozen=True)
 class Ending:
-    """The run has ended: ``outcome``, and ``failure`` text when it failed (else None)."""
+    """The run has ended: ``outcome``, ``failure`` text when it failed (else None), and
+    ``collided``: a body had overlapped an obstacle by then."""
 
     outcome: str
     failure: str | None = None
+    collided: bool = False
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """The result of a run: ``summary.json``'s ``outcome`` and ``failure``, and the exit code."""
+    """The result of a run: ``summary.json``'s ``outcome``, ``failure`` and ``ended`` (how the
+    run ended; differs from ``outcome`` only for ``collision``, where it says what came after
+    it: ``goal_reached``, ``duration``...; None: as ``outcome``), and the exit code."""
 
     outcome: str
     failure: str | None
     exit_code: int
+    ended: str | None = None
 
 
 def ending_of_plant(end: str) -> str:
@@ -85,7 +95,8 @@ def check(obs: Observation, *, stop_on_collision: bool, stall_timeout: float) ->
 
     In this order: a dead node (failed); the planner's ``goal_reached`` or ``unreachable``;
     a collision when the scenario stops on one; the plant finished (its end reason); the
-    simulation time stalled for more than ``stall_timeout`` wall seconds (failed).
+    simulation time stalled for more than ``stall_timeout`` wall seconds (failed). An ending
+    records whether a collision had happened (``collided``).
 
     Args:
         obs: What was observed.
@@ -96,11 +107,11 @@ def check(obs: Observation, *, stop_on_collision: bool, stall_timeout: float) ->
         d = obs.dead[0]
         return Ending(FAILED, f"node {d.name} exited with code {d.code}: {d.log_tail}")
     if obs.planner_mode in ("goal_reached", "unreachable"):
-        return Ending(obs.planner_mode)
+        return Ending(obs.planner_mode, collided=obs.collision)
     if obs.collision and stop_on_collision:
-        return Ending("collision")
+        return Ending(COLLISION, collided=True)
     if obs.finished:  # the plant ends a navigation run itself, at the goal or on unreachable
-        return Ending(ending_of_plant(obs.end))
+        return Ending(ending_of_plant(obs.end), collided=obs.collision)
     if obs.stalled_s > stall_timeout:
         return Ending(FAILED, f"simulation time stopped at {obs.sim_time:.2f} s for {stall_timeout:.0f} s")
     return None
@@ -115,12 +126,16 @@ def conclude(ending: Ending | None, *, interrupted: bool = False, error: str | N
         error: Why it could not run (start-up failed: a node died, no connection).
 
     Returns:
-        ``interrupted`` (130); ``failed`` with the error or the ending's failure (3); else
-        the ending's outcome (0). No ending and no error is a failure with no text (3).
+        ``interrupted`` (130); ``failed`` with the error or the ending's failure (3);
+        ``collision`` when a body had overlapped an obstacle (4; ``ended`` is the ending's
+        outcome, e.g. ``goal_reached``); else the ending's outcome (0). No ending and no
+        error is a failure with no text (3).
     """
     if interrupted:
         return Outcome(INTERRUPTED, INTERRUPTED_TEXT, EXIT_INTERRUPTED)
     failure = error if error is not None else (ending.failure if ending is not None else None)
     if failure is not None or ending is None or ending.outcome == FAILED:
         return Outcome(FAILED, failure, EXIT_NODE_FAILED)
+    if ending.collided or ending.outcome == COLLISION:
+        return Outcome(COLLISION, None, EXIT_COLLISION, ended=ending.outcome)
     return Outcome(ending.outcome, None, EXIT_OK)

@@ -1,9 +1,14 @@
 """``summary.json`` of a run: its content as a pure function of what the run observed.
 
-Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, sim_time,
-wall_time, real_time_factor, collision, first_collision_time, min_clearance_front,
-min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks, messages,
-node_exit_codes, node_cpu_seconds, domain_id.
+Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, ended, sim_time,
+wall_time, real_time_factor, collision, first_collision_time, collision_bodies,
+min_clearance_front, min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks,
+messages, node_exit_codes, node_cpu_seconds, domain_id.
+
+A run in which a body overlapped an obstacle has outcome ``collision`` (exit 4) whatever came
+after it; ``ended`` says how it ended (``goal_reached``, ``duration``...; equal to ``outcome``
+for every other run), ``first_collision_time`` when and ``collision_bodies`` which bodies
+(``front``, ``rear``: those whose clearance reached 0).
 
 The file is strict JSON (RFC 8259): a number that is not finite (an infinite clearance with
 no obstacle, the infinite distance to the end of a closed reference) is written as
@@ -23,7 +28,7 @@ from .monitor import Progress
 from .outcome import Outcome
 from .processes import clean_exit
 
-__all__ = ["bag_message_counts", "build_summary", "json_safe", "shutdown_failure", "write_summary"]
+__all__ = ["bag_message_counts", "build_summary", "collision_bodies", "json_safe", "shutdown_failure", "write_summary"]
 
 
 def shutdown_failure(exit_codes: Mapping[str, int]) -> str | None:
@@ -67,11 +72,13 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         "mode": "realtime" if realtime else "lockstep",
         "outcome": outcome.outcome,
         "failure": outcome.failure,
+        "ended": outcome.ended if outcome.ended is not None else outcome.outcome,
         "sim_time": round(p.sim_time, 6),
         "wall_time": round(wall_time, 3),
         "real_time_factor": round(p.sim_time / wall_time, 2) if wall_time > 0 else None,
         "collision": p.collision,
         "first_collision_time": p.first_collision_time,
+        "collision_bodies": collision_bodies(p),
         "min_clearance_front": _finite_or_none(p.min_clearance_front),
         "min_clearance_rear": _finite_or_none(p.min_clearance_rear),
         "distance_to_goal": p.distance_to_goal,
@@ -86,6 +93,14 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
     if late is not None and outcome.failure is None:
         summary["failure"] = late
     return summary
+
+
+def collision_bodies(p: Progress) -> list[str]:
+    """The bodies that overlapped an obstacle (clearance reached 0): ``front``, ``rear``."""
+    if not p.collision:
+        return []
+    out = [name for name, c in (("front", p.min_clearance_front), ("rear", p.min_clearance_rear)) if c <= 0.0]
+    return out or ["front", "rear"]  # the plant said collision without a clearance: not known which
 
 
 def json_safe(value: Any) -> Any:

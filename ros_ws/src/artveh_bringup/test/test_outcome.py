@@ -24,13 +24,14 @@ def test_dead_node_fails_with_its_log():
 @pytest.mark.parametrize("mode", ["goal_reached", "unreachable"])
 def test_planner_mode_ends_the_run(mode):
     assert _check(Observation(sim_time=5.0, planner_mode=mode, collision=True), stop_on_collision=True) == \
-        Ending(mode)
+        Ending(mode, collided=True)
+    assert _check(Observation(sim_time=5.0, planner_mode=mode)) == Ending(mode)
 
 
 def test_collision_ends_only_when_the_scenario_says_so():
     obs = Observation(sim_time=5.0, collision=True, finished=True, end="duration")
-    assert _check(obs, stop_on_collision=True) == Ending("collision")
-    assert _check(obs, stop_on_collision=False) == Ending("duration")
+    assert _check(obs, stop_on_collision=True) == Ending("collision", collided=True)
+    assert _check(obs, stop_on_collision=False) == Ending("duration", collided=True)
 
 
 @pytest.mark.parametrize("end, outcome", [("goal", "goal_reached"), ("unreachable", "unreachable"),
@@ -49,8 +50,17 @@ def test_stall_fails_after_the_timeout():
 
 
 def test_conclude_completed_runs_exit_0():
-    for outcome in ("duration", "goal_reached", "unreachable", "collision"):
+    for outcome in ("duration", "goal_reached", "unreachable", "stopped"):
         assert conclude(Ending(outcome)) == Outcome(outcome, None, 0)
+
+
+@pytest.mark.parametrize("ended", ["goal_reached", "duration", "unreachable", "collision"])
+def test_a_run_that_collided_is_a_collision_whatever_came_after(ended):
+    """Issue 14: a collision at 57 s followed by the goal at 101.8 s is not a success."""
+    assert conclude(Ending(ended, collided=True)) == Outcome("collision", None, 4, ended=ended)
+    # Interrupts and failures still win.
+    assert conclude(Ending(ended, collided=True), interrupted=True).outcome == "interrupted"
+    assert conclude(Ending(ended, collided=True), error="boom").outcome == "failed"
 
 
 def test_conclude_failures_exit_3():

@@ -8,8 +8,9 @@ from artveh_bringup.monitor import Progress
 from artveh_bringup.outcome import Outcome
 from artveh_bringup.summary import bag_message_counts, build_summary, shutdown_failure, write_summary
 
-KEYS = ["scenario", "scenario_file", "seed", "mode", "outcome", "failure", "sim_time", "wall_time",
-        "real_time_factor", "collision", "first_collision_time", "min_clearance_front", "min_clearance_rear",
+KEYS = ["scenario", "scenario_file", "seed", "mode", "outcome", "failure", "ended", "sim_time", "wall_time",
+        "real_time_factor", "collision", "first_collision_time", "collision_bodies", "min_clearance_front",
+        "min_clearance_rear",
         "distance_to_goal", "planner_mode", "mpc_fallback_ticks", "messages", "node_exit_codes",
         "node_cpu_seconds", "domain_id"]
 
@@ -82,3 +83,12 @@ def test_the_summary_is_strict_json(tmp_path):
     assert "Infinity" not in text and "NaN" not in text
     assert json.loads(text, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))["ok"] == 2
     assert not list(tmp_path.glob(".summary*"))  # written through a temporary file, atomically
+
+
+def test_a_collision_before_the_goal_reads_collision_first():
+    out = Outcome("collision", None, 4, ended="goal_reached")
+    s = _summary(out, collision=True, first_collision_time=57.0, min_clearance_front=0.0, min_clearance_rear=0.12)
+    assert (s["outcome"], s["ended"], s["collision"], s["first_collision_time"], s["collision_bodies"]) == \
+        ("collision", "goal_reached", True, 57.0, ["front"])
+    clean = _summary()
+    assert clean["ended"] == clean["outcome"] == "duration" and clean["collision_bodies"] == []

@@ -30,6 +30,7 @@ __all__ = [
     "MPC",
     "CONVERTER",
     "RANGE_SENSOR",
+    "ESTIMATOR",
     "RECORDER",
     "SCHEMAS",
     "schema_for_topic",
@@ -199,7 +200,7 @@ PLANT = StatusSchema("plant", "/plant/diagnostics", (
 PLANNER = StatusSchema("planner", "/planner/status", (
     _s("mode", "driving, avoiding, goal_reached or unreachable"),
     _f("distance_to_goal", "m", "distance of P1 to the goal"),
-    _s("behaviour", "the Bug behaviour: motion_to_goal, boundary_following or stopped"),
+    _s("behaviour", "the Bug behaviour: motion_to_goal, boundary_following, escaping or stopped"),
     _b("replanned", "this tick made a new plan (else the last one is kept)"),
     _f("min_clearance", "m", "smallest footprint clearance of the published path"),
     _f("max_curvature", "1/m", "largest curvature of the published path"),
@@ -212,6 +213,19 @@ PLANNER = StatusSchema("planner", "/planner/status", (
     _i("hit_points", "hit points recorded so far"),
     _f("travelled", "m", "distance travelled by P1 since the start"),
     _s("reason", "why the mode is what it is (free text)"),
+    _s("plan_source", "what the published path came from: paper_d (Paper D steps 2-4), fan (our fallback fan), "
+       "follow (our boundary following) or escape (our hybrid-A* escape)"),
+    _i("replans", "plans made so far in this run"),
+    _i("replans_paper_d", "plans so far that published the Paper D path (steps 2-4)"),
+    _i("replans_fan", "plans so far that published a fallback-fan candidate (ours)"),
+    _i("replans_follow", "plans so far that published the boundary-following path (ours)"),
+    _i("replans_escape", "plans so far that published the hybrid-A* escape path (ours)"),
+    _i("replans_step3", "plans so far whose Paper D path had step 3 (doubled steering) fire"),
+    _i("replans_small_turn", "plans so far whose Paper D path took the flowchart's small turn"),
+    _i("replans_arcs", "plans so far whose smoothed path fell back to the waypoints' arcs (ours)"),
+    _i("escape_searches", "hybrid-A* escape searches made so far (present once one was)"),
+    _f("search_time_ms", "ms", "wall time of the latest escape search (present once one was)", "{:.4f}",
+       measured=True),
     _s("source", "navigation (the Bug planner) or reference (the scenario's path)"),
     _i("rejected", "input messages rejected so far (NaN/inf, malformed, implausible, from the future)"),
     _s("last_rejection", "why the latest input was rejected (present once one was)"),
@@ -244,10 +258,28 @@ MPC = StatusSchema("mpc", "/mpc/diagnostics", (
     _s("kind", "switching, single or open_loop"),
 ))
 
+#: The estimator node's status (artveh_estimation), one per answered tick.
+ESTIMATOR = StatusSchema("estimator", "/estimator/diagnostics", (
+    _i("tick", "control tick k of the published estimate"),
+    _i("updates", "measurements fused so far"),
+    _i("gated", "measurements rejected by the chi-square gate so far (outliers)"),
+    _i("resyncs", "measurements fused after repeated rejections, covariance raised"),
+    _i("faults", "predictions or updates undone for a non-finite result"),
+    _i("late", "measurements older than the filter's time (not fused)"),
+    _i("duplicates", "measurements received again (a re-published tick)"),
+    _i("rejected_inputs", "input messages rejected so far (NaN/inf, malformed)"),
+    _f("sigma_beta", "rad", "standard deviation of the front slip estimate"),
+    _f("sigma_alpha", "rad", "standard deviation of the rear slip estimate"),
+    _f("sigma_position", "m", "standard deviation of P1's position, sqrt((Pxx + Pyy) / 2)"),
+    _s("lost", "sensors not fused for longer than stale_after, comma separated"),
+    _f("cpu_ms", "ms", "CPU time of this tick's fusion and answer", "{:.4f}", measured=True),
+))
+
 #: The recorder's status: one int key per recorded topic (publishers matched), so no fixed keys.
 RECORDER = StatusSchema("recorder", "/recorder/status", ())
 
-SCHEMAS: dict[str, StatusSchema] = {s.status_name: s for s in (PLANT, PLANNER, MPC, CONVERTER, RANGE_SENSOR)}
+SCHEMAS: dict[str, StatusSchema] = {s.status_name: s for s in (PLANT, PLANNER, MPC, CONVERTER, RANGE_SENSOR,
+                                                                ESTIMATOR)}
 
 
 def schema_for_topic(topic: str) -> StatusSchema | None:

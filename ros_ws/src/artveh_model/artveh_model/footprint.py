@@ -8,14 +8,15 @@ from __future__ import annotations
 
 import math
 
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .kinematics import _state, rear_pose
+from .kinematics import _state, rear_pose, rear_poses
 from .params import VehicleParams
 
-__all__ = ["body_polygons", "vehicle_footprint", "rectangle"]
+__all__ = ["body_corners", "body_polygons", "vehicle_footprint", "rectangle"]
 
 
 def rectangle(cx: float, cy: float, heading: float, half_length: float, half_width: float) -> Polygon:
@@ -73,3 +74,27 @@ def vehicle_footprint(x: ArrayLike, p: VehicleParams) -> BaseGeometry:
     """
     front, rear = body_polygons(x, p)
     return front.union(rear)
+
+
+def body_corners(states: ArrayLike, p: VehicleParams) -> NDArray[np.float64]:
+    """Corners of both body rectangles of many states (vectorised :func:`body_polygons`).
+
+    Args:
+        states: (S, 4) states [x1, y1, theta1, gamma] (m, m, rad, rad).
+        p: Vehicle parameters.
+
+    Returns:
+        (S, 8, 2) corners [m]: the front body's four (front-right, front-left, rear-left,
+        rear-right, as :func:`rectangle` orders them), then the rear body's four.
+    """
+    st = np.asarray(states, dtype=np.float64).reshape(-1, 4)
+    hw = 0.5 * p.width
+    x, y, th, g = st[:, 0], st[:, 1], st[:, 2], st[:, 3]
+    x2, y2, th2 = rear_poses(x, y, th, g, p)
+    out = np.empty((len(st), 8, 2))
+    for body, (cx, cy, h, half) in enumerate(((x, y, th, p.l1), (x2, y2, th2, p.l2))):
+        c, s = np.cos(h), np.sin(h)
+        for k, (a, b) in enumerate(((half, -hw), (half, hw), (-half, hw), (-half, -hw))):
+            out[:, 4 * body + k, 0] = cx + a * c - b * s
+            out[:, 4 * body + k, 1] = cy + a * s + b * c
+    return out

@@ -70,7 +70,8 @@ def test_shipped_scenario_maps_to_the_defaults_it_does_not_set() -> None:
 
 def test_every_setting_is_a_scenario_key_except_those_from_elsewhere() -> None:
     names = {f.name for f in dataclasses.fields(BugPlannerConfig)}
-    assert names - set(SCENARIO_KEYS) == {"goal_x", "goal_y", "goal_tolerance", "sensing_range", "update_period"}
+    assert names - set(SCENARIO_KEYS) == {"goal_x", "goal_y", "goal_tolerance", "sensing_range", "update_period",
+                                          "fidelity"}
 
 
 @pytest.mark.parametrize("bad", [dict(score_side_weight=-0.1), dict(step3_max_repeats=0), dict(fan_size=2),

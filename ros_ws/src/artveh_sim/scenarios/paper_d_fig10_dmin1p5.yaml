@@ -6,6 +6,9 @@ description: 'Paper D Fig 10 (arena rebuilt): a bounded road 8 m wide (walls wit
   way (at (24, 46.5) and (43.5, 70)). Start (15, 45) heading 0, gamma 5 deg; goal (45, 85); d_obs 3 m,
   V 1 m/s. The three files differ only in d_min (0.5, 1.5, 3.5 m): the paper reports oscillation for the
   large one. This run: d_min 1.5 m.'
+# Issue 11: the thesis as written (Paper D steps incl. the small turn, eq 9 smoothing, no fallbacks);
+# fidelity: extended (or the planner switches) gives our extensions.
+fidelity: thesis
 duration: 250.0
 seed: 10
 control_period: 0.2

@@ -6,6 +6,9 @@ description: 'Paper D Fig 7 (arena rebuilt; the paper gives only a picture): sev
   -5..40, y -5..45), placed on and near the straight lines from the start (0, 0) to the two goals so that
   both runs must avoid several of them. This run: start heading 20 deg, gamma 7.5 deg, goal (35, 35),
   d_min 3 m, d_obs 3 m, V 1 m/s.'
+# Issue 11: the thesis as written (Paper D steps incl. the small turn, eq 9 smoothing, no fallbacks);
+# fidelity: extended (or the planner switches) gives our extensions.
+fidelity: thesis
 duration: 200.0
 seed: 72
 control_period: 0.2

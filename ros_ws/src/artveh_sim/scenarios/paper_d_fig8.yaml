@@ -5,6 +5,9 @@ description: 'Paper D Fig 8 (arena rebuilt): a road 6 m wide bounded on both sid
   east on a 9 m radius bend and then wanders east (two gentle bends, 3-5 m of lateral offset) past the
   goal to a closed end at x = 75; its start is closed too. Start (5, 25) heading -90 deg, gamma 7.5 deg;
   goal (65, 5); d_min 0.5 m, d_obs 3 m, V 1 m/s.'
+# Issue 11: the thesis as written (Paper D steps incl. the small turn, eq 9 smoothing, no fallbacks);
+# fidelity: extended (or the planner switches) gives our extensions.
+fidelity: thesis
 duration: 250.0
 seed: 8
 control_period: 0.2

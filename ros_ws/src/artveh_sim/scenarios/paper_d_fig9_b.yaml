@@ -6,6 +6,9 @@ description: 'Paper D Fig 9 (arena rebuilt): a closed area about 92 x 75 m (the 
   the islands sit on the straight lines between each start and its goal. Range noise 0.05 m (''with noise
   measurement''). Starts (15, 45), (15, 25), (35, 15), heading 10 deg, gamma 7.5 deg, goals (65, 75),
   (95, 65), (65, 25); d_min 1.0 m, d_obs 3 m, V 1 m/s. This run: start (15, 25) to goal (95, 65).'
+# Issue 11: the thesis as written (Paper D steps incl. the small turn, eq 9 smoothing, no fallbacks);
+# fidelity: extended (or the planner switches) gives our extensions.
+fidelity: thesis
 duration: 400.0
 seed: 92
 control_period: 0.2

@@ -19,6 +19,7 @@ Modules (each imports only those above it):
 * :mod:`.behaviour`: the Bug state machine (``BugState``: hit points, boundary following,
   leave rule, loop detection).
 * :mod:`.smoothing`: Bezier smoothing (eq 9) and the checks of the published path.
+* :mod:`.escape`: the hybrid-A* escape when trapped (``escape_search``; behaviour ``escaping``).
 * :mod:`.planner`: the facade :class:`BugPlanner` and its answer :class:`PlanResult`.
 
 Paper D, steps 1-4 (what is implemented, and how the text was read)
@@ -61,6 +62,16 @@ ends at the last waypoint, is curvature-continuous from 4 points on and is exact
 single Bezier curve of eq 9 when there are as many control points as waypoints; more
 control points cut corners more (Paper D Fig 6). ``bezier_points = 2``: the polyline.
 
+Fidelity (issue 11): ``fidelity: thesis`` runs the steps above as written, plus the
+flowchart's "small right or left turn" (an obstacle within d_min of the next waypoint but
+none within theta_min of the goal bearing turns the step by ``small_turn_angle`` away from
+the nearest point; ``small_turn``), eq 9 smoothing as written (``smoothing: bezier``:
+windows of ``bezier_points`` waypoints, each one Bezier curve through its end points,
+:func:`.smoothing.smooth_eq9`), and none of the extensions below: ``fallback_fan``,
+``escape_circle``, ``arc_fallback``, ``boundary_following`` and ``escape_search`` are named
+switches, each on under ``extended`` (the default). Every plan is counted by the source of
+the path it publishes (``PlanResult.replan_counts``, in ``/planner/status``).
+
 Beyond the thesis
 -----------------
 (1) *Clearance of both bodies.* Every candidate waypoint sequence is checked with the
@@ -98,8 +109,13 @@ Beyond the thesis
     rollout is clear. Coming back to where following began (within ``revisit_radius``,
     heading within ``loop_heading_tolerance`` (90 deg), after at least
     ``2 pi revisit_radius + loop_extra_travel d_obs`` (2 d_obs) of travel) means the sensed
-    boundary has been circumnavigated: ``unreachable``. So does travelling
-    ``max_search_distance`` in all. Then planning stops and the last path is kept.
+    boundary has been circumnavigated: ``unreachable`` (with ``escape_search``: after the
+    search too, see (4)). So does travelling ``max_search_distance`` in all. Then planning
+    stops and the last path is kept.
+(4) *Escapes* (``escape_search``, :mod:`.escape`): trapped (a loop detected, no clear
+    candidate for ``escape_blocked_updates`` plans, boundary following that cannot continue,
+    the follow loop closed), the planner searches a kinematically feasible path to the goal
+    on the map it has sensed (``artveh_planner.search.plan_path``) and follows it.
 (3) *Curvature limit.* Every smoothed path is checked against the articulation limit's
     curvature ``sin(gmax) / (l1 cos(gmax) + l2)`` (``VehicleParams.max_curvature``) with
     the analytic Bezier curvature of its samples (``path_spacing`` apart) before it is

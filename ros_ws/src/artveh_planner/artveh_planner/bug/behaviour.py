@@ -31,11 +31,13 @@ from .config import Setup
 from .rollouts import Rollout, wrap, wrap_array
 from .tick import Tick
 
-__all__ = ["MOTION_TO_GOAL", "BOUNDARY_FOLLOWING", "BugState", "observe", "leave_test", "switch",
+__all__ = ["MOTION_TO_GOAL", "BOUNDARY_FOLLOWING", "ESCAPING", "BugState", "observe", "leave_test", "switch",
            "choose_side", "leave_gains", "follow_loop_closed"]
 
 MOTION_TO_GOAL = "motion_to_goal"
 BOUNDARY_FOLLOWING = "boundary_following"
+#: Following a hybrid-A* escape path (the ``escape_search`` switch; :mod:`.escape`).
+ESCAPING = "escaping"
 
 
 @dataclass
@@ -58,6 +60,11 @@ class BugState:
         goal_straight: Going straight because the goal is inside the turning circle.
         terminal: ``goal_reached`` or ``unreachable`` once planning has stopped, else None.
         reason: Why it stopped (free text).
+        trapped: Why the Bug logic is trapped this update ("" when it is not): set instead of
+            ``unreachable`` on a closed follow loop when the escape search is on.
+        escape_retry_at: ``travelled`` before which no new escape search is made [m].
+        escape_searches: Escape searches made.
+        blocked_updates: Consecutive plans without an admissible (clear) candidate.
     """
 
     travelled: float = 0.0
@@ -74,6 +81,10 @@ class BugState:
     goal_straight: bool = False
     terminal: str | None = None
     reason: str = ""
+    trapped: str = ""
+    escape_retry_at: float = -math.inf
+    blocked_updates: int = 0
+    escape_searches: int = 0
 
     @property
     def following(self) -> bool:
@@ -145,7 +156,7 @@ def _start_episode(state: BugState, setup: Setup, tick: Tick, paper: Rollout) ->
     state.hit_points.append((x, y, dgoal))
     if state.side == 0:
         state.side = choose_side(setup, tick, paper)
-    if revisit is not None and cfg.boundary_following:
+    if revisit is not None and setup.boundary_following:
         _enter_follow(state, setup, tick, paper)
 
 
@@ -217,7 +228,7 @@ def switch(state: BugState, setup: Setup, tick: Tick, cands: Candidates) -> str:
                 state.episode, state.side = False, 0
         if blocked_goalward:
             state.clear_count = 0
-        if (state.behaviour == MOTION_TO_GOAL and cfg.boundary_following
+        if (state.behaviour == MOTION_TO_GOAL and setup.boundary_following
                 and state.travelled - state.travel_at_best > setup.stall_distance):
             _enter_follow(state, setup, tick, paper)
             reason = f"no progress toward the goal in {setup.stall_distance:.0f} m"
@@ -228,6 +239,9 @@ def switch(state: BugState, setup: Setup, tick: Tick, cands: Candidates) -> str:
             state.follow_start = None
             reason = "left the boundary toward the goal"
         elif follow_loop_closed(state, setup, tick.x, tick.y, tick.th):
-            state.terminal = "unreachable"
-            state.reason = "circumnavigated the sensed obstacle without a way to the goal"
+            if setup.escape_search:
+                state.trapped = "circumnavigated the sensed obstacle"
+            else:
+                state.terminal = "unreachable"
+                state.reason = "circumnavigated the sensed obstacle without a way to the goal"
     return reason

@@ -64,7 +64,7 @@ class CandidateMaker:
         """Motion to goal: the Paper D rollout, and the fan when it has no escape circle; screened."""
         paper = rollouts.paper_d(self.setup, tick, side, straight)
         self.escape_check([paper], tick)
-        fan = None if paper.escape else rollouts.fan(self.setup, tick)
+        fan = None if (paper.escape or not self.setup.fallback_fan) else rollouts.fan(self.setup, tick)
         self.screen_rollouts([paper] + (fan or []), tick)
         return Candidates(paper=paper, fan=fan, goal_straight=paper.goal_straight)
 
@@ -86,7 +86,7 @@ class CandidateMaker:
             straight = rollouts.goal_straight_now(self.setup, tick, straight)
         follow = rollouts.follow(self.setup, tick, side)
         self.escape_check([follow], tick)
-        fan = None if follow.escape else rollouts.fan(self.setup, tick)
+        fan = None if (follow.escape or not self.setup.fallback_fan) else rollouts.fan(self.setup, tick)
         self.screen_rollouts(([paper] if leave_gain and paper is not None else []) + [follow] + (fan or []), tick)
         return Candidates(paper=paper, follow=follow, fan=fan, leave_gain=leave_gain, goal_straight=straight)
 
@@ -159,9 +159,10 @@ class CandidateMaker:
         """Sets ``escape``: room to turn either way at the end of each rollout (or it reaches the goal).
 
         See :meth:`FootprintScreen.escape_free`. Rollouts with an escape circle are preferred;
-        in a corridor narrower than a turn none has one and the others are used.
+        in a corridor narrower than a turn none has one and the others are used. Without the
+        ``escape_circle`` switch every rollout counts as having one.
         """
-        if tick.tree is None:
+        if tick.tree is None or not self.setup.escape_circle:
             for r in rolls:
                 r.escape = True
             return

@@ -20,7 +20,15 @@ from artveh_model.params import VehicleParams
 
 from ..errors import PlannerError
 
-__all__ = ["BugPlannerConfig", "SCENARIO_KEYS", "Setup", "config_from_scenario"]
+__all__ = ["BugPlannerConfig", "FIDELITIES", "SCENARIO_KEYS", "SMOOTHINGS", "SWITCHES", "Setup",
+           "config_from_scenario"]
+
+#: The scenario's ``fidelity`` choices.
+FIDELITIES = ("thesis", "extended")
+#: ``smoothing`` choices.
+SMOOTHINGS = ("bezier", "bspline")
+#: The boolean switches whose None follows ``fidelity``.
+SWITCHES = ("small_turn", "fallback_fan", "escape_circle", "arc_fallback", "boundary_following", "escape_search")
 
 _TWO_PI = 2.0 * math.pi
 # Shortest rate-derived curvature ramp [m] (a very fast articulation is not instantaneous).
@@ -110,6 +118,40 @@ class BugPlannerConfig:
         path_spacing: Spacing of the published path's points [m].
         check_spacing: Spacing of the exact footprint check along the path [m].
         map_resolution: Cell of the obstacle map [m].
+        fidelity: ``thesis`` or ``extended`` (the scenario's top-level ``fidelity``): what the
+            switches below follow when they are None.
+        small_turn: Paper D flowchart's "small right or left turn": sensed points within
+            d_min of the next waypoint but none in front turn the step by
+            ``small_turn_angle`` away from the nearest of them. None: on under ``thesis``,
+            off under ``extended``.
+        small_turn_angle: The small turn's change of beta [rad] (the thesis gives no value).
+        smoothing: ``bezier``: eq 9 as written, consecutive windows of ``bezier_points``
+            waypoints each one Bezier curve through its first and last waypoint, joined end to
+            end (one curve when the plan has at most ``bezier_points`` waypoints); ``bspline``:
+            the clamped B-spline whose pieces are eq 9 curves (ours). None: ``bezier`` under
+            ``thesis``, ``bspline`` under ``extended``.
+        fallback_fan: Ours: the constant-curvature fallback fan when the Paper D rollout is
+            blocked or has no escape circle. None: off under ``thesis``, on under ``extended``.
+        escape_circle: Ours: prefer rollouts with room for a full turn at their end (else the
+            fan is asked for). None: off under ``thesis``, on under ``extended``.
+        arc_fallback: Ours: publish the exact arcs of the waypoints when the smoothed path
+            breaks the curvature limit or the footprint clearance. None: off under
+            ``thesis``, on under ``extended``.
+        boundary_following: (see above) None: off under ``thesis``, on under ``extended``.
+        escape_search: Ours (issue 14): when trapped (loop detected, no admissible
+            candidate, boundary following that cannot continue) search the accumulated
+            map with the articulated hybrid-A* and follow the path found. None: off under
+            ``thesis``, on under ``extended``.
+        escape_max_expansions: Expansion budget of one escape search [-] (the bound that
+            keeps runs reproducible; a search that spends it is retried later).
+        escape_max_time: Wall-time budget of one escape search [s] (a safety bound only:
+            a search ended by it depends on the machine's load).
+        escape_retry_distance: After a search that spent its budget, travel before the next
+            one [m].
+        escape_deviation: While escaping, P1 farther than this from the escape path
+            searches again from where it is [m].
+        escape_blocked_updates: Consecutive plans without an admissible (clear) candidate
+            that count as trapped [-] (a single blocked plan is usually answered by the fan).
     """
 
     goal_x: float
@@ -122,7 +164,7 @@ class BugPlannerConfig:
     lookahead_steps: int = 12
     bezier_points: int = 4
     footprint_check: bool = True
-    boundary_following: bool = True
+    boundary_following: bool | None = None
     cluster_radius: float = 0.3
     footprint_clearance: float = 0.2
     clearance_slack: float = 1e-3
@@ -158,6 +200,19 @@ class BugPlannerConfig:
     path_spacing: float = 0.1
     check_spacing: float = 0.2
     map_resolution: float = 0.1
+    fidelity: str = "extended"
+    small_turn: bool | None = None
+    small_turn_angle: float = 0.1
+    smoothing: str | None = None
+    fallback_fan: bool | None = None
+    escape_circle: bool | None = None
+    arc_fallback: bool | None = None
+    escape_search: bool | None = None
+    escape_max_expansions: int = 20000
+    escape_max_time: float = 10.0
+    escape_retry_distance: float = 2.0
+    escape_deviation: float = 1.0
+    escape_blocked_updates: int = 5
 
     def __post_init__(self) -> None:
         positive = ("goal_tolerance", "safe_distance", "safe_angle", "sensing_range", "update_period",
@@ -165,7 +220,8 @@ class BugPlannerConfig:
                     "goal_circle_hysteresis", "step3_gain", "step3_initial_turn", "side_cluster_range",
                     "follow_distance_default", "follow_lookahead", "follow_search_turn",
                     "loop_heading_tolerance", "min_planning_speed", "path_spacing", "check_spacing",
-                    "map_resolution")
+                    "map_resolution", "small_turn_angle", "escape_max_time", "escape_retry_distance",
+                    "escape_deviation")
         non_negative = ("footprint_clearance", "clearance_slack", "progress_eps", "score_heading_weight",
                         "score_progress_weight", "score_side_weight", "score_clearance_weight",
                         "loop_extra_travel", "stall_sensing_ranges", "map_query_margin")
@@ -179,19 +235,44 @@ class BugPlannerConfig:
         for name in non_negative:
             if getattr(self, name) < 0:
                 raise PlannerError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.fidelity not in FIDELITIES:
+            raise PlannerError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+        if self.smoothing is not None and self.smoothing not in SMOOTHINGS:
+            raise PlannerError(f"smoothing must be None or one of {SMOOTHINGS}, got {self.smoothing!r}")
         if not 0.0 < self.curvature_margin <= 1.0:
             raise PlannerError(f"curvature_margin must be in (0, 1], got {self.curvature_margin!r}")
         if int(self.lookahead_steps) < 2 or int(self.bezier_points) < 2:
             raise PlannerError("lookahead_steps and bezier_points must be >= 2")
         if int(self.fan_size) < 3:
             raise PlannerError(f"fan_size must be >= 3, got {self.fan_size!r}")
-        for name in ("step3_max_repeats", "episode_clear_updates", "max_horizon_steps"):
+        for name in ("step3_max_repeats", "episode_clear_updates", "max_horizon_steps", "escape_max_expansions",
+                     "escape_blocked_updates"):
             if int(getattr(self, name)) < 1:
                 raise PlannerError(f"{name} must be >= 1, got {getattr(self, name)!r}")
         for name in ("follow_distance", "stall_distance", "max_search_distance", "curvature_ramp"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise PlannerError(f"{name} must be None or finite and > 0, got {v!r}")
+
+    @property
+    def thesis(self) -> bool:
+        """The switches left None follow the thesis as written."""
+        return self.fidelity == "thesis"
+
+    def switch(self, name: str) -> bool:
+        """A boolean switch resolved: its value, or (None) on under ``extended`` only
+        (``small_turn``: on under ``thesis`` only)."""
+        v = getattr(self, name)
+        if v is not None:
+            return bool(v)
+        return self.thesis if name == "small_turn" else not self.thesis
+
+    @property
+    def smoothing_kind(self) -> str:
+        """``bezier`` or ``bspline``, resolved (see ``smoothing``)."""
+        if self.smoothing is not None:
+            return self.smoothing
+        return "bezier" if self.thesis else "bspline"
 
     @property
     def goal(self) -> NDArray[np.float64]:
@@ -201,7 +282,7 @@ class BugPlannerConfig:
 
 # The fields that come from elsewhere in the scenario (goal, sensor, timing) rather than its
 # ``planner`` section.
-_FROM_ELSEWHERE = ("goal_x", "goal_y", "goal_tolerance", "sensing_range", "update_period")
+_FROM_ELSEWHERE = ("goal_x", "goal_y", "goal_tolerance", "sensing_range", "update_period", "fidelity")
 
 #: Every ``planner`` key of the scenario that sets a field of :class:`BugPlannerConfig`
 #: (the key is the field's name).
@@ -211,7 +292,7 @@ SCENARIO_KEYS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(BugPla
 
 def _typed(default: Any, value: Any) -> Any:
     """A scenario value as the type of the field's default (YAML gives ints for whole numbers)."""
-    if value is None or isinstance(default, bool):
+    if value is None or isinstance(default, bool) or isinstance(value, (bool, str)):
         return value
     if isinstance(default, int):
         return int(value)
@@ -245,6 +326,7 @@ def config_from_scenario(scenario: Any) -> tuple[VehicleParams, BugPlannerConfig
         goal_tolerance=float(scenario.goal.tolerance),
         sensing_range=float(scenario.sensor.range),
         update_period=float(scenario.planner_update_period),
+        fidelity=str(getattr(scenario, "fidelity", None) or "extended"),
         **values,
     )
     return scenario.vehicle_params(), cfg
@@ -262,6 +344,9 @@ class Setup:
         r_plan: Turning radius at ``kappa_plan`` [m].
         follow_distance: Boundary-following distance, resolved [m].
         stall_distance: Travel without progress that counts as a loop, resolved [m].
+        small_turn, fallback_fan, escape_circle, arc_fallback, boundary_following,
+        escape_search: The switches resolved against ``fidelity`` (see the config).
+        smoothing: ``bezier`` or ``bspline``, resolved.
     """
 
     params: VehicleParams
@@ -271,6 +356,13 @@ class Setup:
     r_plan: float
     follow_distance: float
     stall_distance: float
+    small_turn: bool = False
+    fallback_fan: bool = True
+    escape_circle: bool = True
+    arc_fallback: bool = True
+    boundary_following: bool = True
+    escape_search: bool = True
+    smoothing: str = "bspline"
 
     @classmethod
     def of(cls, params: VehicleParams, config: BugPlannerConfig) -> Setup:
@@ -281,8 +373,10 @@ class Setup:
                   else max(config.safe_distance, config.follow_distance_default))
         stall = (config.stall_distance if config.stall_distance is not None
                  else _TWO_PI / kappa_limit + config.stall_sensing_ranges * config.sensing_range)
+        switches = {name: config.switch(name) for name in SWITCHES}
         return cls(params=params, config=config, kappa_limit=kappa_limit, kappa_plan=kappa_plan,
-                   r_plan=1.0 / kappa_plan, follow_distance=follow, stall_distance=stall)
+                   r_plan=1.0 / kappa_plan, follow_distance=follow, stall_distance=stall,
+                   smoothing=config.smoothing_kind, **switches)
 
     def ramp_length(self, v: float) -> float:
         """Travel from zero to the limit curvature at speed v [m] (see ``curvature_ramp``)."""

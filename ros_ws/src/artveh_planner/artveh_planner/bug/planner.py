@@ -19,7 +19,8 @@ from artveh_model.params import VehicleParams
 
 from ..errors import PlannerError
 from ..obstacle_map import ObstacleMap
-from . import behaviour, selection
+from ..search import SearchResult, SearchStatus
+from . import behaviour, escape, selection
 from .behaviour import BugState
 from .candidates import CandidateMaker, Candidates
 from .config import BugPlannerConfig, Setup
@@ -28,9 +29,12 @@ from .rollouts import Rollout
 from .smoothing import curvature_ok, smooth_and_check, warm_cache
 from .tick import Tick, map_reach
 
-__all__ = ["MODES", "BugPlanner", "PlanResult"]
+__all__ = ["MODES", "REPLAN_COUNTERS", "BugPlanner", "PlanResult"]
 
 MODES = ("driving", "avoiding", "goal_reached", "unreachable")
+#: The per-run replan counters of /planner/status (see ``PlanResult.replan_counts``).
+REPLAN_COUNTERS = ("replans", "replans_paper_d", "replans_fan", "replans_follow", "replans_escape",
+                   "replans_step3", "replans_small_turn", "replans_arcs")
 
 # A replan is due when the time since the last one is within this of update_period [s].
 _TIME_EPS = 1e-6
@@ -63,6 +67,14 @@ class PlanResult:
         travelled: Distance travelled by P1 since the start [m].
         reason: Why the mode is what it is (free text).
         waypoints: (N+1, 2) the plan's waypoints (Bezier control points) [m].
+        plan_source: What the published path came from: ``paper_d`` (Paper D steps 2-4),
+            ``fan`` (our fallback fan), ``follow`` (our boundary following) or ``escape``
+            (our hybrid-A* escape).
+        escape_searches: Escape searches made so far (issue 14).
+        search_time_ms: Wall time of the latest escape search [ms] (nan before one).
+        replan_counts: Replans of the run so far (:data:`REPLAN_COUNTERS`): in all, per
+            source, those of the Paper D path where step 3 / the small turn fired, and those
+            whose smoothed path fell back to arcs.
     """
 
     path: NDArray[np.float64]
@@ -82,6 +94,10 @@ class PlanResult:
     travelled: float
     reason: str
     waypoints: NDArray[np.float64] = field(repr=False)
+    plan_source: str = ""
+    replan_counts: dict[str, int] = field(default_factory=dict)
+    escape_searches: int = 0
+    search_time_ms: float = math.nan
 
     def status_values(self) -> dict[str, Any]:
         """Key-value pairs for /planner/status (the mode itself is added by the node)."""
@@ -100,6 +116,10 @@ class PlanResult:
             "hit_points": self.hit_points,
             "travelled": self.travelled,
             "reason": self.reason,
+            "plan_source": self.plan_source,
+            **self.replan_counts,
+            **({"escape_searches": self.escape_searches, "search_time_ms": self.search_time_ms}
+               if self.escape_searches else {}),
         }
 
 
@@ -129,6 +149,12 @@ class BugPlanner:
         # Where the last valid scan was taken (a missing scan leaves the way ahead unknown).
         self._last_scan_pos: tuple[float, float] | None = None
         self.missing_scans = 0
+        # Replans per source of the published path, and per Paper D step / smoothing fallback.
+        self.replan_counts: dict[str, int] = dict.fromkeys(REPLAN_COUNTERS, 0)
+        # Escapes: the path followed, the last search and the wall time of every search [s].
+        self._escape: escape.EscapePath | None = None
+        self.last_search: SearchResult | None = None
+        self.search_times: list[float] = []
 
     # ------------------------------------------------------------------ public
     @property
@@ -273,6 +299,10 @@ class BugPlanner:
     # ------------------------------------------------------------------ planning
     def _plan(self, tick: Tick) -> PlanResult:
         st = self.state
+        if st.behaviour == behaviour.ESCAPING:
+            escaped = self._escape_update(tick)
+            if escaped is not None:
+                return escaped
         maker = self.candidates
         was_following = st.following
         if was_following:
@@ -280,12 +310,112 @@ class BugPlanner:
         else:
             cands = maker.for_motion(tick, st.side, st.goal_straight)
         st.goal_straight = cands.goal_straight
+        before = st.behaviour
         reason = behaviour.switch(st, self.setup, tick, cands)
         if st.following:
             chosen, mode, reason = self._choose_following(tick, cands, reason)
         else:
             chosen, mode, reason = self._choose_motion(tick, cands, reason, was_following)
+        if self.setup.escape_search and st.terminal is None:
+            if before == behaviour.MOTION_TO_GOAL and st.behaviour == behaviour.BOUNDARY_FOLLOWING:
+                st.trapped = st.trapped or f"loop detected ({reason})"
+            st.blocked_updates = 0 if chosen.safe else st.blocked_updates + 1
+            if st.blocked_updates >= self.config.escape_blocked_updates:
+                st.trapped = st.trapped or (f"boundary following cannot continue ({st.blocked_updates} plans)"
+                                            if st.following else
+                                            f"no admissible candidate in {st.blocked_updates} plans")
+            if st.trapped:
+                why, st.trapped = st.trapped, ""
+                escaped = self._try_escape(tick, why)
+                if escaped is not None:
+                    return escaped
         return self._finish(tick, chosen, mode, reason)
+
+    # ------------------------------------------------------------------ escapes (issue 14)
+    def _try_escape(self, tick: Tick, why: str) -> PlanResult | None:
+        """Search an escape when trapped (at most once per ``escape_retry_distance`` after a
+        spent budget); the escape's first plan, or None (go on with the Bug logic, or
+        ``unreachable`` set when the known map has no solution)."""
+        st, cfg = self.state, self.config
+        if st.travelled < st.escape_retry_at:
+            return None
+        start = np.array([tick.x, tick.y, tick.th, tick.g])
+        res = escape.search_escape(self.setup, start, self.map.points, tick.v)
+        st.escape_searches += 1
+        self.search_times.append(res.wall_time)
+        self.last_search = res
+        if res.found and len(res.path) >= 2:
+            self._escape = escape.EscapePath(res.path, res.s, clearance=res.clearance)
+            st.behaviour = behaviour.ESCAPING
+            st.follow_start = None
+            return self._escape_result(tick, 0, f"escaping ({why}): hybrid-A* path of {res.length:.1f} m")
+        if res.status is SearchStatus.NO_SOLUTION and (escape.cut_off(res) or why.startswith("circumnavigated")):
+            st.terminal = "unreachable"
+            st.reason = f"{why}; the search on the known map has no solution ({res.reason})"
+        else:  # budget spent, or no clear forward path from this very state: the Bug logic goes on
+            st.escape_retry_at = st.travelled + cfg.escape_retry_distance
+        return None
+
+    def _escape_update(self, tick: Tick) -> PlanResult | None:
+        """Escaping: the next stretch of the escape path, or a new search when its next two
+        horizons are blocked by sensed points or P1 has left it (None: back to the Bug logic
+        this update)."""
+        st, cfg = self.state, self.config
+        esc = self._escape
+        assert esc is not None
+        idx, dev = esc.locate(tick.x, tick.y, max(4.0 * tick.ds, 2.0))
+        why = ""
+        if dev > cfg.escape_deviation:
+            why = f"P1 {dev:.2f} m off the escape path"
+        elif tick.tree is not None:
+            ahead = esc.stretch(idx, 2.0 * max(tick.n_steps * tick.ds, cfg.sensing_range))
+            c = self.screen.path_clearance((ahead[:, 0], ahead[:, 1], ahead[:, 2], ahead[:, 3]), tick.tree,
+                                           tick.pts, tick.need)
+            if np.any(c < min(tick.need, esc.clearance) - 1e-6):
+                why = "new points block the escape path"
+        if not why:
+            return self._escape_result(tick, idx, "escaping: following the hybrid-A* path")
+        st.behaviour = behaviour.MOTION_TO_GOAL
+        st.episode, st.side, st.clear_count = False, 0, 0
+        self._escape = None
+        st.escape_retry_at = -math.inf
+        found = self._try_escape(tick, why)
+        if found is not None:
+            return found
+        if st.terminal is not None:  # the last plan is kept, planning stops
+            return self._restate(tick.dgoal)
+        return None
+
+    def _escape_result(self, tick: Tick, idx: int, reason: str) -> PlanResult:
+        """The plan that publishes the escape path's stretch from ``idx`` (the horizon's length)."""
+        st, cfg = self.state, self.config
+        esc = self._escape
+        assert esc is not None
+        seg = esc.stretch(idx, max(tick.n_steps * tick.ds, cfg.sensing_range))
+        path = np.ascontiguousarray(seg[:, :2])
+        ds = np.hypot(np.diff(path[:, 0]), np.diff(path[:, 1]))
+        dth = np.diff(np.unwrap(seg[:, 2]))
+        kap = np.where(ds > 1e-12, dth / np.where(ds > 1e-12, ds, 1.0), 0.0)
+        step = max(1, int(round(cfg.check_spacing / max(cfg.path_spacing, 1e-9))))
+        sel = np.arange(0, len(seg), step)
+        if sel[-1] != len(seg) - 1:
+            sel = np.append(sel, len(seg) - 1)
+        states = (seg[sel, 0], seg[sel, 1], seg[sel, 2], seg[sel, 3])
+        c = self.screen.path_clearance(states, tick.tree, tick.pts, tick.need)
+        self._plan_states = states
+        counts = self.replan_counts
+        counts["replans"] += 1
+        counts["replans_escape"] += 1
+        kmax = float(np.max(np.abs(kap))) if len(kap) else 0.0
+        return PlanResult(
+            path=path, mode="avoiding", behaviour=behaviour.ESCAPING, distance_to_goal=tick.dgoal,
+            replanned=True, min_clearance=float(np.min(c)), max_curvature=kmax,
+            curvature_limit=self.setup.kappa_limit, curvature_ok=curvature_ok(kap, self.setup.kappa_limit),
+            footprint_ok=bool(np.all(c >= min(tick.need, esc.clearance) - 1e-6)), smoothing="search",
+            obstacle_points=len(self.map), obstacles=self.map.cluster_count, hit_points=len(st.hit_points),
+            travelled=st.travelled, reason=reason, waypoints=path[::step], plan_source="escape",
+            replan_counts=dict(counts), escape_searches=st.escape_searches,
+            search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan)
 
     def _choose_following(self, tick: Tick, cands: Candidates, reason: str) -> tuple[Rollout, str, str]:
         """Boundary following: the follow rollout, or the fallback nearest its curvature."""
@@ -293,7 +423,7 @@ class BugPlanner:
         if follow is None:  # following started this update
             follow = self.candidates.follow_now(tick, self.state.side)
         chosen = follow
-        if not (follow.safe and follow.escape):
+        if not (follow.safe and follow.escape) and self.setup.fallback_fan:
             fan = self.candidates.fallback_fan(cands.fan, tick)
             chosen = selection.pick_follow(fan, follow)
         if not reason:
@@ -312,7 +442,10 @@ class BugPlanner:
         assert paper is not None
         mode = "avoiding" if (st.episode or paper.avoided >= 0) else "driving"
         chosen = paper
-        if not (paper.safe and paper.escape):
+        if not self.setup.fallback_fan:
+            if not paper.safe and not reason:
+                reason = "Paper D path blocked (no fallback)"
+        elif not (paper.safe and paper.escape):
             fan = self.candidates.fallback_fan(cands.fan, tick)
             following = st.behaviour == behaviour.BOUNDARY_FOLLOWING
             with_escape = [r for r in fan if r.safe and r.escape]
@@ -330,7 +463,8 @@ class BugPlanner:
             if not reason:
                 reason = why
         if not reason:
-            reason = "Paper D step 3 active" if paper.avoided >= 0 else ""
+            reason = ("Paper D step 3 active" if paper.avoided >= 0 else
+                      "Paper D small turn" if paper.small_turn >= 0 else "")
         return chosen, mode, reason
 
     def _finish(self, tick: Tick, chosen: Rollout, mode: str, reason: str) -> PlanResult:
@@ -339,6 +473,13 @@ class BugPlanner:
         out = smooth_and_check(self.setup, self.screen, tick, chosen)
         self._plan_states = out.states
         stopped = st.terminal is not None
+        counts = self.replan_counts
+        counts["replans"] += 1
+        counts[f"replans_{chosen.kind}"] += 1
+        if chosen.kind == "paper_d":
+            counts["replans_step3"] += int(chosen.avoided >= 0)
+            counts["replans_small_turn"] += int(chosen.small_turn >= 0)
+        counts["replans_arcs"] += int(out.smoothing == "arcs")
         return PlanResult(
             path=out.path,
             mode=st.terminal if st.terminal is not None else mode,
@@ -357,4 +498,8 @@ class BugPlanner:
             travelled=st.travelled,
             reason=st.reason if stopped else reason,
             waypoints=chosen.waypoints,
+            plan_source=chosen.kind,
+            replan_counts=dict(counts),
+            escape_searches=st.escape_searches,
+            search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan,
         )

@@ -1,6 +1,7 @@
 """Rollouts: waypoint sequences from the current state, ``V T`` apart (Paper D steps 2-4, fan, follow).
 
-* :func:`paper_d`: Paper D's path update (step 2) with obstacle avoidance (step 3) and the
+* :func:`paper_d`: Paper D's path update (step 2) with obstacle avoidance (step 3, and the
+  flowchart's small turn when the obstacle is around but not in front, a switch) and the
   goal test (step 4), waypoint by waypoint.
 * :func:`fan`: constant-target-curvature candidates, the fallback when the Paper D rollout
   is blocked or leaves no room to turn.
@@ -65,6 +66,9 @@ class Rollout:
         goal_at: Waypoint index within the goal tolerance (or -1).
         goal_straight: Paper D: the goal-in-turning-circle state after the first step
             (the planner's hysteresis memory); False for the others.
+        small_turn: Paper D: the flowchart's small turn (obstacle around, none in front)
+            was taken at some waypoint (index of the first, or -1; only with the
+            ``small_turn`` switch).
         clear_steps: Leading waypoints with clearance (filled by the screen).
         clearance: Smallest screened clearance over the horizon [m] (filled by the screen).
         safe: The footprint is clear over the whole horizon (filled by the screen).
@@ -82,6 +86,7 @@ class Rollout:
     avoided: int = -1
     goal_at: int = -1
     goal_straight: bool = False
+    small_turn: int = -1
     clear_steps: int = 0
     clearance: float = math.inf
     safe: bool = False
@@ -151,6 +156,8 @@ def paper_d(setup: Setup, tick: Tick, side: int, straight: bool, stop_at_avoidan
     xs, ys, ths, ks = [x], [y], [th], []
     k_prev = tick.k0
     avoided = -1
+    small_at = -1
+    small = setup.small_turn
     goal_at = -1
     first_straight = straight
     # Step 3 can only see the points within d_min of the horizon's reach; one numpy test per
@@ -180,6 +187,17 @@ def paper_d(setup: Setup, tick: Tick, side: int, straight: bool, stop_at_avoidan
                 rel = wrap_array(np.arctan2(qy[hit] - ny, qx[hit] - nx) - tg)
                 front = np.abs(rel) < cfg.safe_angle
                 if not front.any():
+                    if small:
+                        # Paper D flowchart: obstacle around but not in front: a small right
+                        # or left turn, away from the nearest point in range, then step 4.
+                        hx, hy = qx[hit], qy[hit]
+                        j = int(np.argmin((hx - nx) ** 2 + (hy - ny) ** 2))
+                        left = wrap(math.atan2(float(hy[j]) - ny, float(hx[j]) - nx) - nth) > 0.0
+                        k_des = k_des + (-1.0 if left else 1.0) * cfg.small_turn_angle / cfg.heading_length
+                        k = ramp(k_prev, k_des, kp, tick.ramp_step)
+                        nx, ny, nth = arc_step(x, y, th, k, ds)
+                        if small_at < 0:
+                            small_at = i
                     break
                 if avoided < 0:
                     avoided = i
@@ -205,7 +223,7 @@ def paper_d(setup: Setup, tick: Tick, side: int, straight: bool, stop_at_avoidan
     kap = np.array(ks)
     return Rollout(kappa=kap, x=np.array(xs), y=np.array(ys), th=np.array(ths),
                    g=predict_articulation(kap, ds, tick.g, setup.params), kind="paper_d",
-                   avoided=avoided, goal_at=goal_at, goal_straight=first_straight)
+                   avoided=avoided, goal_at=goal_at, goal_straight=first_straight, small_turn=small_at)
 
 
 def fan(setup: Setup, tick: Tick) -> list[Rollout]:

@@ -2,6 +2,8 @@
 
 * :func:`smooth_waypoints`: the waypoints as the control polygon of a clamped uniform
   B-spline whose pieces are the Bezier curves of eq 9.
+* :func:`smooth_eq9`: eq 9 as written (the ``smoothing: bezier`` switch, the thesis'
+  fidelity): consecutive windows of waypoints, each one Bezier curve, joined end to end.
 * :func:`arc_path`: the exact arcs of a rollout's steps, densely sampled (the fallback).
 * :func:`smooth_and_check`: the chosen rollout smoothed, checked against the curvature
   limit and (exactly) for footprint clearance, falling back to its arcs when a check fails.
@@ -23,7 +25,7 @@ from .footprint import FootprintScreen, States, predict_articulation
 from .rollouts import Rollout, wrap
 from .tick import Tick
 
-__all__ = ["PublishedPath", "arc_path", "smooth_and_check", "smooth_waypoints", "warm_cache"]
+__all__ = ["PublishedPath", "arc_path", "smooth_and_check", "smooth_eq9", "smooth_waypoints", "warm_cache"]
 
 # Curvature checks allow this relative excess over the limit (rounding of the analytic curvature).
 CURVATURE_RTOL = 1e-9
@@ -155,6 +157,57 @@ def smooth_waypoints(waypoints: ArrayLike, n_control: int, spacing: float = 0.1
     return pts_o, kap_o, head_o
 
 
+def smooth_eq9(waypoints: ArrayLike, n_control: int, spacing: float = 0.1
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Paper D eq 9 as written: the waypoints in windows of ``n_control``, each one Bezier curve.
+
+    Window j has the waypoints ``W_{j(n-1)} .. W_{j(n-1)+n-1}`` (n = ``n_control``) as its
+    control points, so each window's curve passes through its first and last waypoint
+    (Paper D: "A n degree Bezier line always passes through the first and last control
+    points") and consecutive windows share a waypoint; the last window takes what is left
+    (fewer points, a lower degree). A plan of at most ``n_control`` waypoints is one single
+    eq 9 curve. The joins are continuous but not, in general, tangent (the curvature there is
+    unbounded in principle; the samples show what it is at the sample spacing). Evaluated with
+    :mod:`artveh_model.bezier` (its points and its analytic derivatives).
+
+    Args:
+        waypoints: (N+1, 2) waypoints [m], N >= 1.
+        n_control: Control points per curve, >= 2.
+        spacing: Approximate spacing of the returned samples [m].
+
+    Returns:
+        (points (M, 2) [m], curvature (M,) [1/m] signed, tangent heading (M,) [rad]).
+    """
+    w = np.asarray(waypoints, dtype=np.float64)
+    if w.ndim != 2 or w.shape[1] != 2 or len(w) < 2:
+        raise PlannerError(f"waypoints must have shape (N+1, 2), N >= 1, got {w.shape}")
+    if n_control < 2:
+        raise PlannerError(f"n_control must be >= 2, got {n_control}")
+    n = int(n_control)
+    pts_l: list[NDArray[np.float64]] = []
+    kap_l: list[NDArray[np.float64]] = []
+    head_l: list[NDArray[np.float64]] = []
+    start = 0
+    while start < len(w) - 1:
+        ctrl = w[start: start + n]
+        leg = np.diff(ctrl, axis=0)
+        poly = float(np.hypot(leg[:, 0], leg[:, 1]).sum())
+        m = max(2, int(math.ceil(poly / spacing)) + 1)
+        t = np.linspace(0.0, 1.0, m)
+        p = bezier_points(ctrl, t)
+        d1 = bezier_derivative(ctrl, t, 1)
+        d2 = bezier_derivative(ctrl, t, 2) if len(ctrl) > 2 else np.zeros_like(d1)
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+        sp3 = np.hypot(d1[:, 0], d1[:, 1]) ** 3
+        k = np.where(sp3 > 1e-300, cross / np.where(sp3 > 1e-300, sp3, 1.0), 0.0)
+        first = 0 if not pts_l else 1  # each window's first sample repeats the last one's end
+        pts_l.append(p[first:])
+        kap_l.append(k[first:])
+        head_l.append(np.arctan2(d1[first:, 1], d1[first:, 0]))
+        start += n - 1
+    return np.vstack(pts_l), np.concatenate(kap_l), np.concatenate(head_l)
+
+
 def arc_path(x0: float, y0: float, th0: float, kappa: NDArray[np.float64], ds: float,
              spacing: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Dense points of consecutive arcs (length ds, curvatures kappa) from a pose.
@@ -222,7 +275,10 @@ def smooth_and_check(setup: Setup, screen: FootprintScreen, tick: Tick, r: Rollo
 
     The Bezier path is kept when its curvature is within the limit and its footprint clear
     (or the rollout itself was not clear); else the exact arcs of the waypoints are
-    published (whose curvature is at most ``curvature_margin`` times the limit).
+    published (whose curvature is at most ``curvature_margin`` times the limit). Without
+    the ``arc_fallback`` switch the smoothed path is published whatever its checks say
+    (they are reported). ``smoothing``: ``bspline`` (:func:`smooth_waypoints`, named
+    ``bezier<n>``) or ``bezier`` (:func:`smooth_eq9`, named ``eq9_bezier<n>``).
     """
     cfg = setup.config
     x, y, th, g, ds = tick.x, tick.y, tick.th, tick.g, tick.ds
@@ -233,14 +289,19 @@ def smooth_and_check(setup: Setup, screen: FootprintScreen, tick: Tick, r: Rollo
         m = 1
     n_ctrl = int(cfg.bezier_points)
     out = None
-    for name in (f"bezier{n_ctrl}", "arcs"):
+    eq9 = setup.smoothing == "bezier"
+    first = f"eq9_bezier{n_ctrl}" if eq9 else f"bezier{n_ctrl}"
+    names = (first, "arcs") if setup.arc_fallback else (first,)
+    for name in names:
         if name == "arcs":
             kk = r.kappa[:m] if len(r.kappa) >= m else np.zeros(m)
             path, kappa, head = arc_path(x, y, th, kk, ds, cfg.path_spacing)
+        elif eq9:
+            path, kappa, head = smooth_eq9(wp, n_ctrl, cfg.path_spacing)
         else:
             path, kappa, head = smooth_waypoints(wp, n_ctrl, cfg.path_spacing)
         curv_ok = curvature_ok(kappa, setup.kappa_limit)
-        if not curv_ok and name != "arcs":
+        if not curv_ok and name != names[-1]:
             continue
         states = _path_states(setup, path, kappa, head, th, g)
         c = screen.path_clearance(states, tick.tree, tick.pts, tick.need)

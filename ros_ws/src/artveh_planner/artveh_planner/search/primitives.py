@@ -38,6 +38,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from artveh_model.footprint import body_corners
 from artveh_model.kinematics import rear_poses, rk4_step
 from artveh_model.params import VehicleParams
 
@@ -212,20 +213,6 @@ def disc_centres(states: NDArray[np.float64], params: VehicleParams, cf: NDArray
     return out
 
 
-def _corners(states: NDArray[np.float64], params: VehicleParams) -> NDArray[np.float64]:
-    """(S, 8, 2) corners of both body rectangles at each state."""
-    hw = 0.5 * params.width
-    x, y, th, g = states[:, 0], states[:, 1], states[:, 2], states[:, 3]
-    x2, y2, th2 = rear_poses(x, y, th, g, params)
-    out = np.empty((len(states), 8, 2))
-    for body, (cx, cy, h, half) in enumerate(((x, y, th, params.l1), (x2, y2, th2, params.l2))):
-        c, s = np.cos(h), np.sin(h)
-        for k, (a, b) in enumerate(((half, -hw), (half, hw), (-half, hw), (-half, -hw))):
-            out[:, 4 * body + k, 0] = cx + a * c - b * s
-            out[:, 4 * body + k, 1] = cy + a * s + b * c
-    return out
-
-
 def _bang_hold(state: NDArray[np.float64], g1: float, steps: int, h: float, rho: float,
                params: VehicleParams, refine: int = 1) -> tuple[list[NDArray[np.float64]], float]:
     """``steps`` control steps of ``h`` metres with the rate bang-hold toward g1.
@@ -270,7 +257,7 @@ def _integrate(g0: float, g1: float, length: float, rho: float, params: VehicleP
     start = np.array([0.0, 0.0, 0.0, g0])
     fine, max_rate = _bang_hold(start, g1, n_samples * n_sub, h, rho, params)
     arr = np.array([start, *fine], dtype=np.float64)
-    corners = _corners(arr, params)
+    corners = body_corners(arr, params)
     step = np.sqrt(((corners[1:] - corners[:-1]) ** 2).sum(axis=-1)).max(axis=1)  # per step
     travel = step.reshape(n_samples, n_sub).sum(axis=1).max()
     idx = np.arange(n_sub, n_samples * n_sub + 1, n_sub)

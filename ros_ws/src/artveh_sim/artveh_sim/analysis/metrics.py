@@ -141,6 +141,17 @@ class RunMetrics:
     straight_line_m: float | None = None
     path_ratio: float | None = None
     planner_final_mode: str | None = None
+    # Replans of the run per source (/planner/status replans_*: paper_d, fan, follow, escape,
+    # and those where step 3 / the small turn fired or the smoothing fell back to arcs).
+    replan_counts: dict[str, int] | None = None
+    # --- estimation (the bag has the estimator's topics: analysis.estimation, after the first 10 s)
+    est_beta_rms_rad: float | None = None
+    est_alpha_rms_rad: float | None = None
+    est_within_2sigma_beta: float | None = None
+    est_within_2sigma_alpha: float | None = None
+    est_settle_max_s: float | None = None  # longest settling after a front-slip step, to 0.02 rad
+    est_position_rms_m: float | None = None
+    est_position_std_max_m: float | None = None
     # --- bookkeeping
     message_counts: dict[str, int] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
@@ -492,7 +503,36 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
         m.straight_line_m = float(np.hypot(*(g - start)))
         m.path_ratio = m.nav_path_length_m / m.straight_line_m if m.straight_line_m > 0 else None
         m.planner_final_mode = _planner_mode_text(run)
+    m.replan_counts = _replan_counts(run)
+    if run.counts.get("/estimator/slip"):
+        _estimation_metrics(run, m)
     return m
+
+
+def _estimation_metrics(run: RunData, m: RunMetrics) -> None:
+    from .estimation import estimation_data, estimation_metrics
+
+    d = estimation_data(run.path)
+    if d is None or not len(d):
+        m.problems.append("estimation: no tick with both the truth and the estimate")
+        return
+    e = estimation_metrics(d)
+    m.est_beta_rms_rad, m.est_alpha_rms_rad = e.beta_rms_rad, e.alpha_rms_rad
+    m.est_within_2sigma_beta, m.est_within_2sigma_alpha = e.within_2sigma_beta, e.within_2sigma_alpha
+    m.est_settle_max_s = e.settle_max_s_band02 if e.slip_steps else None
+    m.est_position_rms_m, m.est_position_std_max_m = e.position_rms_m, e.position_std_max_m
+
+
+def _replan_counts(run: RunData) -> dict[str, int] | None:
+    """The last value of every ``replans*`` key of /planner/status (None: no such key)."""
+    out: dict[str, int] = {}
+    for key, arr in run.planner_status.values.items():
+        if key.startswith("replans"):
+            a = np.asarray(arr, dtype=np.float64)
+            a = a[np.isfinite(a)]
+            if a.size:
+                out[key] = int(a[-1])
+    return out or None
 
 
 def _planner_modes(run: RunData) -> list[str]:

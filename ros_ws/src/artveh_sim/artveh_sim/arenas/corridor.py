@@ -33,7 +33,8 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import LineString
 
-from artveh_model.kinematics import rear_poses, rk4_step
+from artveh_model.footprint import body_corners
+from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 
 from .common import (
@@ -124,19 +125,6 @@ def follow_centreline(samples: NDArray[np.float64], kappa: NDArray[np.float64], 
     return np.array(out), worst
 
 
-def footprint_corners(states: NDArray[np.float64], p: VehicleParams) -> NDArray[np.float64]:
-    """(M * 8, 2) corners of both body rectangles of every state."""
-    hw = 0.5 * p.width
-    x, y, th, g = states[:, 0], states[:, 1], states[:, 2], states[:, 3]
-    x2, y2, th2 = rear_poses(x, y, th, g, p)
-    out = []
-    for cx, cy, h, half in ((x, y, th, p.l1), (x2, y2, th2, p.l2)):
-        c, s = np.cos(h), np.sin(h)
-        for a, b in ((half, -hw), (half, hw), (-half, hw), (-half, -hw)):
-            out.append(np.column_stack([cx + a * c - b * s, cy + a * s + b * c]))
-    return np.vstack(out)
-
-
 def make_corridor(seed: int, spec: ArenaSpec | None = None) -> Arena:
     """A corridor arena (see the module docstring).
 
@@ -179,7 +167,7 @@ def make_corridor(seed: int, spec: ArenaSpec | None = None) -> Arena:
         # there and its corners must be measured sideways, not to the line's end.
         beyond = last[:2] + (env.reach + spec.margin) * np.array([math.cos(last[2]), math.sin(last[2])])
         line = LineString(np.vstack([samples[:, :2], beyond]))
-        corners = footprint_corners(states, p)
+        corners = body_corners(states, p).reshape(-1, 2)
         spread = _spread(line, corners)
         half = spread + spec.margin + 0.5 * extra
         nrm = np.column_stack([-np.sin(samples[:, 2]), np.cos(samples[:, 2])])

@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
+
+"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--json FILE]
+
+Navigation on generated arenas (issue 14): N arenas per family (``artveh_sim.arenas``, the
+arenas ``scripts/make_arenas.py`` writes, seeds S..S+N-1), each run closed loop with the
+planner, converter and MPC of the scenario:
+
+* default: the ROS-free ``core`` engine (:mod:`artveh_bringup.core_run`, the graph's cores
+  stepped in one process, bit-identical series to the graph);
+* ``--graph``: the full ROS graph (``scripts/run_scenario.py``, one run at a time).
+
+Prints per family: success rate (goal reached and no collision), collision rate,
+unreachable rate, other endings (duration), path length over the shortest feasible path
+(the same hybrid-A* search on the full map, ``shortest_feasible_path``; median and p90),
+time to goal (median), planner update CPU time (thread time) p50/p99 of the updates that
+replanned outside escape searches, and the escape searches' p50/p99 (core engine only: the
+graph's planner does not publish its update time),
+and every failure with its seed and reason. Wall times are measured on a loaded machine:
+the load average is printed with them. Figures, not a test.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _pct(values: list[float], q: float) -> float | None:
+    if not values:
+        return None
+    import numpy as np
+
+    return float(np.percentile(np.asarray(values, dtype=float), q))
+
+
+def _reference(sc: Any) -> tuple[float | None, str]:
+    """Shortest feasible path length on the full map [m] (None: not found) and the search status."""
+    import numpy as np
+
+    from artveh_planner.bug import config_from_scenario
+    from artveh_planner.search import SearchConfig, shortest_feasible_path
+    from artveh_sim.arenas import obstacle_points
+
+    params, cfg = config_from_scenario(sc)
+    start = np.asarray(sc.initial_state(), dtype=float)[:4]
+    res = shortest_feasible_path(start, (cfg.goal_x, cfg.goal_y), obstacle_points(sc), params,
+                                 SearchConfig(clearance=cfg.footprint_clearance, goal_tolerance=cfg.goal_tolerance))
+    return (res.length if res.found else None), str(res.status)
+
+
+def _core(sc: Any) -> dict[str, Any]:
+    from artveh_bringup.core_run import core_run_data, run_core
+    from artveh_sim.analysis.metrics import compute_metrics
+
+    run = run_core(sc)
+    m = compute_metrics(core_run_data(run))
+    # Thread CPU time (the wall time of a loaded machine counts the other processes too).
+    upd = [c for _w, c, replanned, searched in run.planner_updates if replanned and not searched]
+    esc = [c for _w, c, _r, searched in run.planner_updates if searched]
+    last = run.planner[-1][1] if run.planner else {}
+    return {"metrics": m.to_dict(), "update_s": upd, "escape_s": esc, "reason": last.get("reason", ""),
+            "wall_s": run.wall_s}
+
+
+def _graph(sc_file: Path, out: Path) -> dict[str, Any]:
+    from artveh_sim.analysis import compute_metrics, load_run
+
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(sc_file), "--out", str(out),
+                           "--quiet"], capture_output=True, text=True, check=False)
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").is_file() else {}
+    m = compute_metrics(load_run(out)).to_dict()
+    return {"metrics": m, "update_s": [], "escape_s": [], "reason": summary.get("failure") or "",
+            "exit_code": proc.returncode, "summary": summary}
+
+
+def _ending(m: dict[str, Any]) -> str:
+    """success, collision (first, whatever came after), unreachable or duration."""
+    if m.get("collided"):
+        return "collision"
+    if m.get("goal_reached"):
+        return "success"
+    if m.get("planner_final_mode") == "unreachable":
+        return "unreachable"
+    return "duration"
+
+
+def main(argv: list[str] | None = None) -> int:
+    import yaml
+
+    from artveh_model.scenario import parse_scenario
+    from artveh_sim.arenas import FAMILIES, make_arena
+
+    ap = argparse.ArgumentParser(prog="bench_navigation.py",
+                                 description="Navigation success on generated arenas (issue 14).")
+    ap.add_argument("--families", nargs="+", default=list(FAMILIES), choices=list(FAMILIES))
+    ap.add_argument("-n", type=int, default=10, help="arenas per family (default 10)")
+    ap.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
+    ap.add_argument("--graph", action="store_true", help="run the full ROS graph instead of the core engine")
+    ap.add_argument("--fidelity", choices=("thesis", "extended"), default="extended")
+    ap.add_argument("--no-reference", action="store_true", help="skip the shortest feasible path")
+    ap.add_argument("--json", type=Path, help="write every run's figures to this file")
+    args = ap.parse_args(argv)
+
+    print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
+          f"({os.cpu_count()} cpus); engine {'graph' if args.graph else 'core'}; fidelity {args.fidelity}",
+          flush=True)
+    rows: list[dict[str, Any]] = []
+    tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
+    for family in args.families:
+        for seed in range(args.seed, args.seed + args.n):
+            arena = make_arena(family, seed)
+            data = dict(arena.scenario)
+            data["fidelity"] = args.fidelity
+            sc = parse_scenario(data, f"{family}_{seed}")
+            t0 = time.perf_counter()
+            if args.graph:
+                f = tmp / f"{family}_{seed}.yaml"
+                f.write_text(yaml.safe_dump(data, sort_keys=False))
+                r = _graph(f, tmp / f"{family}_{seed}")
+            else:
+                r = _core(sc)
+            m = r["metrics"]
+            ref, ref_status = (None, "skipped") if args.no_reference else _reference(sc)
+            ending = _ending(m)
+            row = {"family": family, "seed": seed, "ending": ending, "reason": r["reason"],
+                   "goal_time_s": m.get("goal_time_s"), "path_m": m.get("nav_path_length_m"),
+                   "reference_m": ref, "reference_status": ref_status,
+                   "ratio": (m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
+                   "first_collision_s": m.get("first_collision_s"), "min_clearance_m": m.get("min_clearance_m"),
+                   "replans": m.get("replan_counts"), "update_s": r["update_s"], "escape_s": r["escape_s"],
+                   "wall_s": round(time.perf_counter() - t0, 1)}
+            rows.append(row)
+            print(f"  {family:8s} seed {seed:3d}: {ending:11s} t_goal {row['goal_time_s']} ratio "
+                  f"{row['ratio'] if row['ratio'] is None else round(row['ratio'], 3)} "
+                  f"escapes {len(r['escape_s'])} wall {row['wall_s']} s"
+                  + (f"  ({row['reason'][:100]})" if ending != "success" else ""), flush=True)
+    print(f"\nload average at end: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}")
+    hdr = (f"{'family':9s} {'n':>3s} {'success':>8s} {'collision':>9s} {'unreach':>8s} {'other':>6s} "
+           f"{'ratio p50':>9s} {'p90':>6s} {'t_goal p50':>10s} {'upd p50 ms':>10s} {'p99 ms':>7s} "
+           f"{'esc p50 ms':>10s} {'p99 ms':>7s} {'escapes':>7s}  (CPU ms)")
+    print(hdr)
+    for family in args.families:
+        fr = [r for r in rows if r["family"] == family]
+        n = len(fr)
+        cnt = {k: sum(r["ending"] == k for r in fr) for k in ("success", "collision", "unreachable", "duration")}
+        ratios = [r["ratio"] for r in fr if r["ratio"] is not None]
+        tg = [r["goal_time_s"] for r in fr if r["ending"] == "success" and r["goal_time_s"] is not None]
+        upd = [1e3 * w for r in fr for w in r["update_s"]]
+        esc = [1e3 * w for r in fr for w in r["escape_s"]]
+
+        def f(v: float | None, d: int = 2) -> str:
+            return "-" if v is None else f"{v:.{d}f}"
+        print(f"{family:9s} {n:3d} {cnt['success'] / n:8.0%} {cnt['collision'] / n:9.0%} "
+              f"{cnt['unreachable'] / n:8.0%} {cnt['duration'] / n:6.0%} {f(_pct(ratios, 50), 3):>9s} "
+              f"{f(_pct(ratios, 90), 3):>6s} {f(statistics.median(tg) if tg else None, 1):>10s} "
+              f"{f(_pct(upd, 50)):>10s} {f(_pct(upd, 99)):>7s} {f(_pct(esc, 50), 0):>10s} "
+              f"{f(_pct(esc, 99), 0):>7s} {len(esc):7d}")
+    fails = [r for r in rows if r["ending"] != "success"]
+    print(f"\nfailures ({len(fails)}):" if fails else "\nno failures")
+    for r in fails:
+        extra = f" first collision at {r['first_collision_s']:.1f} s" if r["first_collision_s"] is not None else ""
+        print(f"  {r['family']} seed {r['seed']}: {r['ending']}{extra}; planner: {r['reason']}")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
