@@ -8,23 +8,33 @@ topic table (:func:`artveh_sim.bag.topics.published_by`).
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from artveh_sim.bag.topics import published_by
+from artveh_sim.bag.topics import topic as topic_spec
 
 __all__ = ["NodeSpec", "graph_for", "readiness", "recorded_outputs", "required_publishers", "ros_args", "ros_value"]
 
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One process of the graph: ``ros2 run PACKAGE EXECUTABLE`` with parameters."""
+    """One process of the graph: ``ros2 run PACKAGE EXECUTABLE`` with parameters.
+
+    ``remaps``: topic remappings (relative names, ``vehicle/odom`` -> ``estimator/odom``);
+    ``optional_outputs``: the optional topics of the table (``TopicSpec.optional``) the node
+    publishes in this graph; ``params_files``: ROS 2 parameter files (``--params-file``, after
+    the ``-p`` parameters, so that their values win: ``run_scenario.py --params``).
+    """
 
     name: str
     package: str
     executable: str
     params: dict[str, object] = field(default_factory=dict)
+    remaps: dict[str, str] = field(default_factory=dict)
+    optional_outputs: tuple[str, ...] = ()
+    params_files: tuple[str, ...] = ()
 
 
 def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
@@ -57,10 +67,40 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
     # Lockstep waits for the per-tick outputs the command does not depend on (in open loop and
     # path following, the scan; the planner's status), so that a lagging node loses no tick.
     gates = ["/scan"] + (["/planner/status"] if follows else [])
+    sensed = _sensor_topics(scenario)
+    if sensed:  # the estimator runs whenever there are sensors: every such run records its estimates
+        nodes.insert(len(nodes) - 1, NodeSpec("estimator", "artveh_estimation", "estimator", dict(common)))
+        if getattr(scenario, "estimation", "truth") == "estimated":
+            # The converter and the MPC read the estimates (same message layouts as the truth).
+            for i, n in enumerate(nodes):
+                if n.name in ("converter", "mpc"):
+                    remaps = dict(_ESTIMATED)
+                    if n.name == "converter":
+                        del remaps["vehicle/slip"]
+                    nodes[i] = replace(n, remaps=remaps)
+                    odom_consumers -= 1
+        else:
+            gates.append("/estimator/odom")  # off the command path: the plant waits for it
     nodes.append(NodeSpec("plant", "artveh_sim", "plant",
                           {"scenario_file": str(scenario_file), "realtime": realtime,
-                           "autostart": False, "min_subscribers": odom_consumers, "lockstep_topics": gates}))
+                           "autostart": False, "min_subscribers": odom_consumers, "lockstep_topics": gates},
+                          optional_outputs=sensed))
     return nodes
+
+
+#: What the converter and the MPC read with ``estimation: estimated``.
+_ESTIMATED = {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states",
+              "vehicle/slip": "estimator/slip"}
+_SENSOR_TOPICS = {"pose": "/sensors/pose", "articulation": "/sensors/articulation", "speed": "/sensors/speed",
+                  "gyro": "/sensors/imu"}
+
+
+def _sensor_topics(scenario: Any) -> tuple[str, ...]:
+    """The sensor topics the plant publishes for the scenario's enabled sensors, in table order."""
+    sensors = getattr(scenario, "sensors", None)
+    kinds = set(sensors.enabled) if sensors is not None else set()
+    wanted = {_SENSOR_TOPICS[k] for k in kinds}
+    return tuple(t for t in published_by("plant") if t in wanted)
 
 
 def ros_value(v: object) -> str:
@@ -75,8 +115,12 @@ def ros_value(v: object) -> str:
 def ros_args(spec: NodeSpec) -> list[str]:
     """The node's ``--ros-args``: its name (``__node``) and every parameter."""
     args = ["--ros-args", "-r", f"__node:={spec.name}"]
+    for src, dst in spec.remaps.items():
+        args += ["-r", f"{src}:={dst}"]
     for k, v in spec.params.items():
         args += ["-p", f"{k}:={ros_value(v)}"]
+    for f in spec.params_files:
+        args += ["--params-file", f]
     return args
 
 
@@ -92,12 +136,15 @@ def required_publishers(nodes: Sequence[NodeSpec]) -> dict[str, list[str]]:
     if "converter" in names:
         needs["/converter/error_state"] = ["converter"]
         needs["/planner/path"] = ["planner"]
+    if "estimator" in names:
+        needs["/estimator/odom"] = ["estimator"]
     return needs
 
 
 def recorded_outputs(nodes: Sequence[NodeSpec]) -> list[str]:
     """Every recorded topic the graph's nodes publish, in node order (what the recorder must match)."""
-    return [t for n in nodes for t in published_by(n.name, recorded=True)]
+    return [t for n in nodes for t in published_by(n.name, recorded=True)
+            if not topic_spec(t).optional or t in n.optional_outputs]
 
 
 def readiness(nodes: Sequence[NodeSpec], present: Collection[str], publishers: Mapping[str, Collection[str]],

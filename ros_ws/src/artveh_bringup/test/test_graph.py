@@ -62,7 +62,8 @@ def test_required_publishers_and_recorded_outputs():
                                                 "/converter/error_state", "/planner/path"}
     outs = recorded_outputs(follow)
     # the bag layer's one topic table, node by node; the recorder's own status is not recorded
-    assert outs == [t for n in follow for t in published_by(n.name, recorded=True)]
+    # (the optional sensor topics only where the graph expects them: none without sensors)
+    assert outs == [t for n in follow for t in published_by(n.name, recorded=True) if not t.startswith("/sensors/")]
     assert "/recorder/status" not in outs and "/plant/start" not in outs
     assert {"/clock", "/scan", "/planner/status", "/mpc/diagnostics", "/world/markers"} <= set(outs)
 

@@ -1,4 +1,8 @@
-"""The estimator in the loop (ROS-free): the first 250 s of the Paper C circle with realistic sensors."""
+"""The estimator in the loop (ROS-free): the first 250 s of the Paper C circle with realistic sensors.
+
+Under ``fidelity: extended``: the slip the estimator gives is used by the MPC only with slip
+compensation, which the thesis as written does not have (artveh_model.scenario.fidelity).
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,7 +20,7 @@ SCENARIO = Path(__file__).resolve().parents[2] / "artveh_sim" / "scenarios" / "p
 
 @pytest.fixture(scope="module")
 def runs():
-    sc = load_scenario(SCENARIO)
+    sc = load_scenario(SCENARIO).with_fidelity("extended")
     suite = reference_suite()
     return {slip: simulate(sc, suite, pose="estimated", slip=slip, duration=250.0) for slip in ("estimated", "none")}
 

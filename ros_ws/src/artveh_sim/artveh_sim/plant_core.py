@@ -13,6 +13,12 @@ footprint is checked against the obstacles after every tick.
 
 Time is kept as integer nanoseconds, ``t_k = k * round(control_period * 1e9)``, so every
 node derives the same stamps.
+
+Sensors (the scenario's enabled ``sensors``, :mod:`artveh_sim.sensors`): with any, a period
+is integrated one ``sim_step`` at a time (the same arithmetic as in one call: bit for bit the
+same states) so that each sensor samples the true state at its own stamps;
+:attr:`PlantSimulator.readings` holds the readings taken in ``(t_{k-1}, t_k]`` (``[0, 0]`` at
+tick 0), which the node publishes with tick k.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from artveh_model.kinematics import derivative_slip, integrate_held_rate
 from artveh_model.plausibility import RATE_TOLERANCE
 from artveh_model.scenario import Scenario
 from artveh_model.stamps import NS_PER_S
+from artveh_sim.sensors import Reading, SensorSuite, TrueState
 
 
 @dataclass(frozen=True)
@@ -91,7 +98,11 @@ class PlantSimulator:
         self.collided_ever = False
         self.first_collision_ns: int | None = None
         self._stop_reason: str | None = None
+        self.step_ns = self.period_ns // self.substeps
+        self.sensors = SensorSuite.from_section(scenario.sensors, scenario.seed, self.step_ns)
         self.measurement = self._measure()
+        #: The sensor readings of the current tick (module docstring), in stamp then kind order.
+        self.readings: list[Reading] = self.sensors.sample(TrueState.from_plant(self.measurement))
 
     @property
     def stamp_ns(self) -> int:
@@ -156,12 +167,38 @@ class PlantSimulator:
         if not math.isfinite(gamma_dot):
             raise ValueError("the plant was given a non-finite articulation rate")
         speed = self._speed.at if speed_override is None else (lambda _t: speed_override)
-        self.state, self.gamma_dot = integrate_held_rate(
-            self.state, self._limit_rate(gamma_dot), self.params, self.stamp_ns / NS_PER_S, self._dt,
-            self.substeps, speed, lambda t, x: self._slip.angles(t, x, self.params))
+        if self.sensors:
+            self.state, self.gamma_dot, readings = self._integrate_sensed(self._limit_rate(gamma_dot), speed)
+        else:
+            self.state, self.gamma_dot = integrate_held_rate(
+                self.state, self._limit_rate(gamma_dot), self.params, self.stamp_ns / NS_PER_S, self._dt,
+                self.substeps, speed, lambda t, x: self._slip.angles(t, x, self.params))
         self.tick += 1
         self.measurement = self._measure(speed_override)
+        if self.sensors:
+            # At the tick itself the sensors see what the plant reports (its mean applied rate).
+            self.readings = readings + self.sensors.sample(TrueState.from_plant(self.measurement))
         return self.measurement
+
+    def _integrate_sensed(self, gamma_dot: float, speed) -> tuple[NDArray[np.float64], float, list[Reading]]:  # noqa: ANN001
+        """One period in single sub-steps (``integrate_held_rate`` with ``substeps=1`` at
+        ``t0 + i dt``: its loop's arithmetic), sampling the sensors after each inner sub-step."""
+        t0 = self.stamp_ns / NS_PER_S
+        state = self.state
+        applied = 0.0
+        readings: list[Reading] = []
+        slip = lambda t, x: self._slip.angles(t, x, self.params)  # noqa: E731
+        for i in range(self.substeps):
+            state, rate = integrate_held_rate(state, gamma_dot, self.params, t0 + i * self._dt, self._dt, 1,
+                                              speed, slip)
+            applied += rate
+            if i + 1 < self.substeps:
+                ns = self.stamp_ns + (i + 1) * self.step_ns
+                t = ns / NS_PER_S
+                beta, alpha = slip(t, state)
+                truth = TrueState.of(ns, state, float(speed(t)), rate, float(beta), float(alpha), self.params)
+                readings += self.sensors.sample(truth)
+        return state, applied / self.substeps, readings
 
     def _measure(self, speed_override: float | None = None) -> Measurement:
         t = self.stamp_ns / NS_PER_S

@@ -18,6 +18,16 @@ from the future and ignored, and so is a command stamped after the current tick 
 counted as ``rejected_inputs``). When the MPC's diagnostics stamped t_k
 say ``stop_requested`` (its fallback ladder gave up), the plant stops the vehicle: the run
 ends at tick k+1 with end reason ``stop_requested``.
+
+Sensors (the scenario's enabled ``sensors``): with tick k, right after ``/clock``, the
+readings taken in ``(t_{k-1}, t_k]`` (:attr:`artveh_sim.plant_core.PlantSimulator.readings`),
+each stamped with its own sample time, on ``sensors/pose`` (PoseWithCovarianceStamped, frame
+``map``), ``sensors/articulation`` (JointState ``articulation``), ``sensors/speed``
+(TwistWithCovarianceStamped, frame ``front_body``, linear.x) and ``sensors/imu`` (Imu, frame
+``front_body``, angular_velocity.z; orientation and linear acceleration absent: covariance
+element 0 = -1, REP 145). Covariances: the sensor's stated variance; the dimensions it does
+not measure get :data:`UNMEASURED_VARIANCE`. A scenario without sensors creates none of
+these publishers. The truth stays on ``vehicle/*``.
 """
 
 from __future__ import annotations
@@ -26,14 +36,20 @@ import time
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import Point32, PolygonStamped, Vector3Stamped
+from geometry_msgs.msg import (
+    Point32,
+    PolygonStamped,
+    PoseWithCovarianceStamped,
+    TwistWithCovarianceStamped,
+    Vector3Stamped,
+)
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState, LaserScan
+from sensor_msgs.msg import Imu, JointState, LaserScan
 from std_msgs.msg import Empty
 from visualization_msgs.msg import MarkerArray
 
@@ -45,10 +61,14 @@ from artveh_ros.conversions import diagnostic_array, relative_topic
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
+from artveh_sim.sensors import PoseReading, Reading
 from artveh_sim.world_markers import world_markers
 
 # Topics the lockstep can wait for (the per-tick outputs of nodes off the command's path).
-_GATE_TYPES = {"/scan": LaserScan, "/planner/status": DiagnosticArray}
+_GATE_TYPES = {"/scan": LaserScan, "/planner/status": DiagnosticArray, "/estimator/odom": Odometry}
+#: Variance of the dimensions a sensor does not measure (z, roll, pitch of the pose; the
+#: speed sensor's other twist components; the gyro's x and y rates).
+UNMEASURED_VARIANCE = 1e6
 
 
 class PlantNode(ArtvehNode):
@@ -89,6 +109,11 @@ class PlantNode(ArtvehNode):
         self.pub_diag = self.create_publisher(DiagnosticArray, relative_topic(PLANT.topic), STATE_QOS)
         self.pub_odom = self.create_publisher(Odometry, "vehicle/odom", STATE_QOS)
         self.pub_markers = self.create_publisher(MarkerArray, "world/markers", LATCHED_QOS)
+        kinds = set(self.sim.sensors.sensors)
+        self.pub_sensors = {kind: self.create_publisher(typ, topic, STATE_QOS) for kind, typ, topic in (
+            ("articulation", JointState, "sensors/articulation"),
+            ("speed", TwistWithCovarianceStamped, "sensors/speed"),
+            ("gyro", Imu, "sensors/imu"), ("pose", PoseWithCovarianceStamped, "sensors/pose")) if kind in kinds}
         self.create_subscription(JointState, "vehicle/cmd_articulation", self._on_command, STATE_QOS)
         # Gate topics raw (only their leading stamp is read), except the planner's status,
         # whose mode can end the run.
@@ -251,6 +276,8 @@ class PlantNode(ArtvehNode):
         m: Measurement = self.sim.measurement
         stamp = set_stamp(Time(), m.stamp_ns)
         self.pub_clock.publish(Clock(clock=stamp))
+        for r in self.sim.readings:
+            self.pub_sensors[r.kind].publish(_sensor_message(r))
 
         slip = Vector3Stamped()
         slip.header.stamp, slip.header.frame_id = stamp, "front_body"
@@ -298,6 +325,41 @@ class PlantNode(ArtvehNode):
         if self.last_rejection:
             values["last_rejection"] = self.last_rejection
         return diagnostic_array(stamp, PLANT, values, level=level, message=message, hardware_id="artveh_sim")
+
+
+def _sensor_message(r: Reading) -> PoseWithCovarianceStamped | JointState | TwistWithCovarianceStamped | Imu:
+    """The standard message of a sensor reading (module docstring), stamped with its sample time."""
+    stamp = set_stamp(Time(), r.stamp_ns)
+    big = UNMEASURED_VARIANCE
+    if isinstance(r, PoseReading):
+        pose = PoseWithCovarianceStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, "map"
+        pose.pose.pose.position.x, pose.pose.pose.position.y = r.x, r.y
+        set_yaw(pose.pose.pose.orientation, r.yaw)
+        p2, h2 = r.position_std ** 2, r.heading_std ** 2
+        pose.pose.covariance = [p2 if i == 0 or i == 7 else h2 if i == 35 else big if i in (14, 21, 28) else 0.0
+                                for i in range(36)]
+        return pose
+    var = r.std ** 2
+    if r.kind == "articulation":
+        joint = JointState()
+        joint.header.stamp = stamp
+        joint.name, joint.position = ["articulation"], [r.value]
+        return joint
+    if r.kind == "speed":
+        twist = TwistWithCovarianceStamped()
+        twist.header.stamp, twist.header.frame_id = stamp, "front_body"
+        twist.twist.twist.linear.x = r.value
+        twist.twist.covariance = [var if i == 0 else big if i % 7 == 0 else 0.0 for i in range(36)]
+        return twist
+    imu = Imu()
+    imu.header.stamp, imu.header.frame_id = stamp, "front_body"
+    imu.orientation_covariance[0] = -1.0
+    imu.linear_acceleration_covariance[0] = -1.0
+    imu.angular_velocity.z = r.value
+    imu.angular_velocity_covariance = [big, 0.0, 0.0, 0.0, big, 0.0, 0.0, 0.0, var]
+    return imu
+
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``ros2 run artveh_sim plant``."""

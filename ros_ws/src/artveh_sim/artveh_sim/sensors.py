@@ -398,13 +398,15 @@ class SensorSuite:
     def from_section(cls, section: Any, default_seed: int = 0, sim_step_ns: int | None = None) -> SensorSuite:
         """A suite from a scenario's ``sensors`` section (duck-typed: attributes ``pose``,
         ``articulation``, ``speed``, ``gyro``, each None or an object with the fields of the
-        kind's configuration; ``seed`` None means ``default_seed``; ``dropouts`` a list of
-        objects with ``start`` and ``end``). None: no sensors."""
+        kind's configuration; one whose ``enabled`` is False is left out; ``seed`` None means
+        ``default_seed``, and ``seed_offset`` (the scenario's key) gives ``default_seed +
+        seed_offset``; ``dropouts`` a list of objects with ``start`` and ``end``). None: no
+        sensors (``artveh_model.scenario.sensing`` is the scenario's section)."""
         configs: dict[str, SensorConfig] = {}
         if section is not None:
             for kind in KINDS:
                 spec = getattr(section, kind, None)
-                if spec is not None:
+                if spec is not None and getattr(spec, "enabled", True):
                     configs[kind] = _config_from_spec(kind, spec, default_seed)
         return cls.from_configs(configs, sim_step_ns)
 
@@ -441,7 +443,7 @@ def _config_from_spec(kind: str, spec: Any, default_seed: int) -> SensorConfig:
     names = [f.name for f in fields(cls) if hasattr(spec, f.name)]
     kwargs: dict[str, Any] = {n: getattr(spec, n) for n in names}
     if kwargs.get("seed") is None:
-        kwargs["seed"] = int(default_seed)
+        kwargs["seed"] = int(default_seed) + int(getattr(spec, "seed_offset", 0) or 0)
     kwargs["dropouts"] = tuple(Dropout(float(d.start), float(d.end)) for d in (kwargs.get("dropouts") or ()))
     if "position_bias" in kwargs:
         kwargs["position_bias"] = tuple(_as_floats(kwargs["position_bias"]))

@@ -69,6 +69,32 @@ class Msgs:
         T = self.T
         return T["geometry_msgs/msg/Vector3Stamped"](self.header(ns, frame), T["geometry_msgs/msg/Vector3"](x, y, z))
 
+    def pose_cov(self, ns: int, x: float, y: float, yaw: float, std: float = 0.02) -> Any:
+        T = self.T
+        cov = np.zeros(36)
+        cov[0] = cov[7] = std ** 2
+        cov[35] = 1e-4
+        return T["geometry_msgs/msg/PoseWithCovarianceStamped"](
+            self.header(ns), T["geometry_msgs/msg/PoseWithCovariance"](self.pose(x, y, yaw), cov))
+
+    def twist_cov(self, ns: int, v: float, std: float = 0.05) -> Any:
+        T = self.T
+        V3 = T["geometry_msgs/msg/Vector3"]
+        cov = np.zeros(36)
+        cov[0] = std ** 2
+        return T["geometry_msgs/msg/TwistWithCovarianceStamped"](
+            self.header(ns, "front_body"),
+            T["geometry_msgs/msg/TwistWithCovariance"](T["geometry_msgs/msg/Twist"](V3(v, 0.0, 0.0), V3(0.0, 0.0, 0.0)),
+                                                       cov))
+
+    def imu(self, ns: int, yaw_rate: float, std: float = 0.005) -> Any:
+        T = self.T
+        V3 = T["geometry_msgs/msg/Vector3"]
+        absent = np.array([-1.0] + [0.0] * 8)
+        return T["sensor_msgs/msg/Imu"](
+            self.header(ns, "front_body"), T["geometry_msgs/msg/Quaternion"](0.0, 0.0, 0.0, 1.0), absent,
+            V3(0.0, 0.0, yaw_rate), np.diag([1e6, 1e6, std ** 2]).reshape(-1), V3(0.0, 0.0, 0.0), absent)
+
     def int32(self, v: int) -> Any:
         return self.T["std_msgs/msg/Int32"](int(v))
 

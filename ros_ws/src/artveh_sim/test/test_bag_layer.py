@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from artveh_sim.bag import RECORDED, TOPICS, published_by, topic
+from artveh_sim.bag import DERIVED, RECORDED, TOPICS, published_by, topic
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.reader import read_raw_bag
 from artveh_sim.bag.typestore import MessageDecoder, jazzy_typestore
@@ -13,7 +13,7 @@ from artveh_sim.bag.writer import Rosbag2McapWriter
 
 from conftest_bag import NS, RECORDED_TYPES, Msgs
 
-NODES = ("plant", "range_sensor", "planner", "converter", "mpc", "recorder", "run_scenario")
+NODES = ("plant", "range_sensor", "planner", "converter", "mpc", "estimator", "recorder", "run_scenario")
 
 
 def test_topic_table_is_one_consistent_table() -> None:
@@ -31,7 +31,10 @@ def test_topic_table_is_one_consistent_table() -> None:
     by_node = {n: published_by(n) for n in NODES}
     assert sorted(sum(by_node.values(), [])) == sorted(names)
     assert sorted(sum((published_by(n, recorded=True) for n in NODES), [])) == sorted(RECORDED)
-    assert published_by("recorder") == ["/recorder/status"] and published_by("recorder", recorded=True) == []
+    assert published_by("recorder") == ["/recorder/status", "/tf", "/tf_static"]
+    assert published_by("recorder", recorded=True) == []
+    # the frames the recorder derives (issue 17): in every bag, never subscribed
+    assert DERIVED == ("/tf", "/tf_static") and not set(DERIVED) & set(RECORDED)
     assert published_by("plant", recorded=False) == [] and published_by("nobody") == []
     with pytest.raises(KeyError, match="not in the topic table"):
         topic("/nope")
@@ -40,7 +43,7 @@ def test_topic_table_is_one_consistent_table() -> None:
 def test_latching_of_the_contract() -> None:
     always = {t.name for t in TOPICS if t.latched}
     sometimes = {t.name: t.latched_when for t in TOPICS if t.latched_when}
-    assert always == {"/world/markers", "/plant/start", "/recorder/status"}
+    assert always == {"/world/markers", "/plant/start", "/recorder/status", "/tf_static"}
     assert sometimes == {"/planner/path": "reference mode"}
     assert {t.name for t in TOPICS if t.may_be_latched} == always | set(sometimes)
 
@@ -67,6 +70,9 @@ def test_leading_stamp_of_every_recorded_stamped_type() -> None:
         "sensor_msgs/msg/LaserScan": lambda: m.scan(ns, [1.0, 2.0]),
         "nav_msgs/msg/Path": lambda: m.path(ns, [[0, 0], [1, 1]]),
         "diagnostic_msgs/msg/DiagnosticArray": lambda: m.diag(ns, "plant", {"tick": 3}),
+        "geometry_msgs/msg/PoseWithCovarianceStamped": lambda: m.pose_cov(ns, 1.0, 2.0, 0.3),
+        "geometry_msgs/msg/TwistWithCovarianceStamped": lambda: m.twist_cov(ns, 1.0),
+        "sensor_msgs/msg/Imu": lambda: m.imu(ns, 0.1),
     }
     stamped = {typ for typ in RECORDED_TYPES.values() if typ in STAMPED_TYPES}
     assert stamped == set(build)

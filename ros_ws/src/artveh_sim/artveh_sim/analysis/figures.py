@@ -313,7 +313,8 @@ def write_figures(run: RunData, outdir: str | os.PathLike[str], prefix: str | No
 
     tracking: paths, articulation, tracking, paper_c; navigation: navigation, paths,
     articulation (+ tracking when the converter ran); others: paths, articulation
-    (+ paper_c when there is an MPC mode).
+    (+ paper_c when there is an MPC mode); every run with the estimator's topics also
+    estimation (:func:`artveh_sim.analysis.estimation.write_estimation_figure`).
 
     Args:
         run: The run.
@@ -337,6 +338,12 @@ def write_figures(run: RunData, outdir: str | os.PathLike[str], prefix: str | No
     for name, fn in wanted:
         fig = fn(run)  # type: ignore[operator]
         files.append(save(fig, out / f"{pre}_{name}.png"))
+    if run.counts.get("/estimator/slip"):  # a run with the estimator: its slip estimate
+        from .estimation import estimation_data, write_estimation_figure
+
+        est = estimation_data(run.path)
+        if est is not None:
+            files.append(write_estimation_figure(est, out / f"{pre}_estimation.png", f"{run.name}: slip estimation"))
     return files
 
 

@@ -2,11 +2,12 @@
 
 Modules, each importing only those listed before it (no cycle)::
 
-    topics      the contract's topic table: TOPICS, topic(), published_by(), RECORDED
+    topics      the contract's topic table: TOPICS, topic(), published_by(), RECORDED, DERIVED
     errors      BagError, BagReadError, BagWriterError
     cdr         STAMPED_TYPES, cdr_leading_stamp_ns() (a stamp from CDR bytes)
     qos         make_qos(), qos_to_dicts(), parse_qos(): QoS as rosbag2 stores it
     typestore   jazzy_typestore(), MessageDecoder (Jazzy types + the bag's definitions)
+    tf          TfDeriver: /tf and /tf_static (tf2_msgs) from odometry and articulation
     writer      Rosbag2McapWriter: a rosbag2 directory with one zstd MCAP file
     reader      read_raw_bag() -> RawBag: channels, raw messages, attachments, metadata
     recovery    recover_bag(): a complete copy of a bag whose writer was killed
@@ -18,6 +19,6 @@ mcap and rosbags load with the modules that need them). The analysis view of a r
 
 from __future__ import annotations
 
-from .topics import RECORDED, TOPICS, TopicSpec, published_by, topic
+from .topics import DERIVED, RECORDED, TOPICS, TopicSpec, published_by, topic
 
-__all__ = ["RECORDED", "TOPICS", "TopicSpec", "published_by", "topic"]
+__all__ = ["DERIVED", "RECORDED", "TOPICS", "TopicSpec", "published_by", "topic"]

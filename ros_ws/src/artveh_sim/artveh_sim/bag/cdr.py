@@ -25,6 +25,9 @@ STAMPED_TYPES: frozenset[str] = frozenset(
         "geometry_msgs/msg/Vector3Stamped",
         "geometry_msgs/msg/PolygonStamped",
         "geometry_msgs/msg/PoseStamped",
+        "geometry_msgs/msg/PoseWithCovarianceStamped",
+        "geometry_msgs/msg/TwistWithCovarianceStamped",
+        "sensor_msgs/msg/Imu",
         "diagnostic_msgs/msg/DiagnosticArray",
     }
 )

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "DERIVED",
     "RECORDED",
     "TOPICS",
     "TopicSpec",
@@ -39,11 +40,17 @@ class TopicSpec:
         latched: Always TRANSIENT_LOCAL depth 1 (else the lockstep QoS, or see
             ``latched_when``).
         publisher: Name of the node that publishes it: ``plant``, ``range_sensor``,
-            ``planner``, ``converter``, ``mpc``, ``recorder`` or ``run_scenario``.
+            ``planner``, ``converter``, ``mpc``, ``estimator``, ``recorder`` or ``run_scenario``.
         latched_when: The condition under which a topic with ``latched`` False is latched
             after all (``"reference mode"`` for ``/planner/path``); empty when never.
         recorded: Recorded by default (part of :data:`RECORDED`); the run's own control
             topics (``/plant/start``, ``/recorder/status``) are not.
+        optional: Published only when the scenario asks for it (the plant's sensor topics:
+            ``sensors.<kind>.enabled``); a graph names the optional topics it expects
+            (``artveh_bringup.graph.NodeSpec.optional_outputs``).
+        derived: Not published over ROS: the recorder derives it from other topics and
+            writes it into every bag, the live view serves it (``/tf``, ``/tf_static``:
+            :mod:`artveh_sim.bag.tf`); part of :data:`DERIVED`, not of :data:`RECORDED`.
     """
 
     name: str
@@ -52,6 +59,8 @@ class TopicSpec:
     publisher: str
     latched_when: str = ""
     recorded: bool = True
+    optional: bool = False
+    derived: bool = False
 
     @property
     def may_be_latched(self) -> bool:
@@ -79,14 +88,30 @@ TOPICS: tuple[TopicSpec, ...] = (
     # Sent only when the node rejects an input (nothing in a valid run).
     TopicSpec("/converter/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "converter"),
     TopicSpec("/range_sensor/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "range_sensor"),
+    # The vehicle-state sensors (scenario key sensors) and the estimator (issue 15).
+    TopicSpec("/sensors/articulation", "sensor_msgs/msg/JointState", False, "plant", optional=True),
+    TopicSpec("/sensors/speed", "geometry_msgs/msg/TwistWithCovarianceStamped", False, "plant", optional=True),
+    TopicSpec("/sensors/imu", "sensor_msgs/msg/Imu", False, "plant", optional=True),
+    TopicSpec("/sensors/pose", "geometry_msgs/msg/PoseWithCovarianceStamped", False, "plant", optional=True),
+    TopicSpec("/estimator/slip", "geometry_msgs/msg/Vector3Stamped", False, "estimator"),
+    TopicSpec("/estimator/slip_std", "geometry_msgs/msg/Vector3Stamped", False, "estimator"),
+    TopicSpec("/estimator/joint_states", "sensor_msgs/msg/JointState", False, "estimator"),
+    TopicSpec("/estimator/odom", "nav_msgs/msg/Odometry", False, "estimator"),
+    TopicSpec("/estimator/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "estimator"),
     TopicSpec("/plant/start", "std_msgs/msg/Empty", True, "run_scenario", recorded=False),
     TopicSpec("/recorder/status", "diagnostic_msgs/msg/DiagnosticArray", True, "recorder", recorded=False),
+    # Derived by the recorder from odometry and articulation (no tf2_msgs type support in the wheels).
+    TopicSpec("/tf", "tf2_msgs/msg/TFMessage", False, "recorder", recorded=False, derived=True),
+    TopicSpec("/tf_static", "tf2_msgs/msg/TFMessage", True, "recorder", recorded=False, derived=True),
 )
 
 _BY_NAME: dict[str, TopicSpec] = {t.name: t for t in TOPICS}
 
 #: Names of the topics recorded by default (the recorder's ``topics`` parameter), in table order.
 RECORDED: tuple[str, ...] = tuple(t.name for t in TOPICS if t.recorded)
+
+#: Names of the topics the recorder derives and writes into every bag (``/tf``, ``/tf_static``).
+DERIVED: tuple[str, ...] = tuple(t.name for t in TOPICS if t.derived)
 
 
 def topic(name: str) -> TopicSpec:
