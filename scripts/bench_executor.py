@@ -3,8 +3,9 @@
 
 Two nodes in one process bounce a nav_msgs/Odometry back and forth; prints CPU and wall
 milliseconds per round trip for the SingleThreadedExecutor (with and without parameter
-services) and, for comparison, the EventsExecutor, each as a ratio to the default. The
-EventsExecutor is not used by the nodes (see artveh_ros.node_runtime for why).
+services), the EventsExecutor and artveh's WaitSetExecutor (``artveh_ros.spin``, what the
+nodes run), each as a ratio to the SingleThreadedExecutor. The EventsExecutor is not used
+by the nodes (see artveh_ros.node_runtime for why).
 """
 from __future__ import annotations
 
@@ -42,6 +43,9 @@ def bench(kind: str, n: int) -> tuple[float, float]:
     if kind == "events":
         from rclpy.experimental import EventsExecutor
         ex = EventsExecutor(context=ctx)
+    elif kind == "waitset":
+        from artveh_ros.spin import WaitSetExecutor
+        ex = WaitSetExecutor(context=ctx)
     else:
         ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
     ex.add_node(a)
@@ -68,7 +72,7 @@ def main() -> int:
     lease = lease_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(lease.domain_id)
     base = None
-    for kind in ("single", "single_no_param_services", "events"):
+    for kind in ("single", "single_no_param_services", "events", "waitset"):
         cpu, wall = bench(kind, args.round_trips)
         base = base or cpu
         print(f"{kind:26s} cpu {cpu:.3f} ms/round trip  wall {wall:.3f} ms  cpu ratio {cpu / base:.2f}")

@@ -5,24 +5,33 @@ Runs three graphs through `run_scenario` (the same executables `ros2 run` starts
 fixed simulated time, and prints from each run's summary.json:
 
 * the real-time factor (simulated seconds per wall second);
-* CPU per tick per node [ms] (the node's CPU seconds over the ticks simulated; this includes
-  the node's start-up, about a second of CPU for imports and set-up, so a longer
-  ``--duration`` gives a figure closer to the per-tick cost);
+* CPU per tick per node [ms]: the CPU seconds of the node's spin loop over the ticks
+  simulated (start-up excluded: each node prints its spin loop's CPU at exit under
+  ``ARTVEH_SPIN_STATS``, :mod:`artveh_ros.node_runtime`); ``all`` is the node's whole CPU
+  (``summary.json``, start-up included: about a second per node for imports and set-up);
 * messages per tick (every recorded message over the ticks);
 * the load average before and after, so a figure measured on a busy machine can be told apart.
+
+``--spin both`` runs each graph with both spin loops of the nodes (``ARTVEH_SPIN``: artveh's
+wait-set loop and rclpy's SingleThreadedExecutor, :mod:`artveh_ros.spin`) alternately,
+A/B/A/B, and prints per graph and loop the median real-time factor and CPU per tick and
+their ratio, so that the comparison shares the machine's load. ``--graphs`` picks graphs by
+key (``open``, ``path``, ``nav``).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
 (Paper D Fig 7a: the Bug planner). Machines of one kind differ by up to 4x in absolute speed:
 compare figures of one sitting (``--repeat`` runs each graph several times back to back).
 
-    scripts/bench_graph.py [--duration S] [--repeat N] [--out DIR]
+    scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both] [--out DIR]
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -33,6 +42,8 @@ import artveh_env  # noqa: E402
 
 GRAPHS = (("open loop", "paper_a_scurve_slip10"), ("path following", "paper_c_circle_switching"),
           ("navigation", "paper_d_fig7a"))
+KEYS = {"open": "open loop", "path": "path following", "nav": "navigation"}
+SPINS = ("waitset", "executor")
 
 
 def _scenario(name: str, duration: float, out: Path) -> Path:
@@ -46,22 +57,52 @@ def _scenario(name: str, duration: float, out: Path) -> Path:
     return path
 
 
-def _run(label: str, scenario: Path, out: Path) -> dict:
+def _run(label: str, scenario: Path, out: Path, spin: str | None = None) -> dict:
     from artveh_bringup.executables import executable_command
 
     cmd = executable_command("artveh_bringup", "run_scenario", [str(scenario), "--out", str(out), "--quiet"])
+    env = dict(os.environ, ARTVEH_SPIN_STATS="1")
+    if spin is not None:
+        env["ARTVEH_SPIN"] = spin
     load0 = os.getloadavg()[0]
-    proc = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    proc = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL, env=env)
     load1 = os.getloadavg()[0]
     if proc.returncode != 0:
         raise SystemExit(f"error: {label}: run_scenario exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
     s = json.loads((out / "summary.json").read_text())
     ticks = max(1, round(float(s["sim_time"]) / _period(scenario)))
     cpu = {n: 1e3 * float(c) / ticks for n, c in sorted(s["node_cpu_seconds"].items())}
+    spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
-    return {"graph": label, "rtf": s["real_time_factor"], "ticks": ticks, "cpu_ms_per_tick": cpu,
+    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "rtf": s["real_time_factor"],
+            "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
+            "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
             "load_before": load0, "load_after": load1}
+
+
+def _compare(label: str, rows: list[dict]) -> None:
+    """Medians per spin loop of one graph's runs, and the ratio of the first loop to the second."""
+    med = {}
+    for spin in SPINS:
+        mine = [r for r in rows if r["spin"] == spin]
+        med[spin] = (statistics.median(r["rtf"] for r in mine),
+                     statistics.median(r["spin_cpu_ms_per_tick_total"] for r in mine),
+                     min(r["load_before"] for r in mine), max(r["load_after"] for r in mine), len(mine))
+        print(f"{label:15s} {spin:8s} median of {med[spin][4]}: RTF {med[spin][0]:6.1f}x  "
+              f"CPU/tick {med[spin][1]:6.2f} ms  (load {med[spin][2]:.2f}-{med[spin][3]:.2f})")
+    a, b = med[SPINS[0]], med[SPINS[1]]
+    print(f"{label:15s} {SPINS[0]} / {SPINS[1]}: RTF x{a[0] / b[0]:.2f}, CPU per tick x{a[1] / b[1]:.2f}", flush=True)
+
+
+def _spin_cpu(logs: Path) -> dict[str, float]:
+    """Spin-loop CPU seconds per node, from the ``<name>: spin cpu <s> s`` lines of its log."""
+    found = {}
+    for log in sorted(logs.glob("*.log")):
+        m = re.search(r"^\S+: spin cpu ([0-9.]+) s$", log.read_text(errors="replace"), re.MULTILINE)
+        if m:
+            found[log.stem] = float(m.group(1))
+    return found
 
 
 def _period(scenario: Path) -> float:
@@ -74,22 +115,36 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=120.0, help="simulated seconds per run (default 120)")
     parser.add_argument("--repeat", type=int, default=1, help="runs per graph, back to back (default 1)")
+    parser.add_argument("--graphs", default="open,path,nav", help="graphs by key, comma separated (default all)")
+    parser.add_argument("--spin", choices=(*SPINS, "both"), default=None,
+                        help="the nodes' spin loop (ARTVEH_SPIN); both: alternate A/B and print ratios")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
         parser.error("--duration must be > 0 and --repeat >= 1")
+    keys = [k.strip() for k in args.graphs.split(",") if k.strip()]
+    if not keys or any(k not in KEYS for k in keys):
+        parser.error(f"--graphs: keys among {', '.join(KEYS)}")
+    wanted = {KEYS[k] for k in keys}
+    spins: tuple[str | None, ...] = SPINS if args.spin == "both" else (args.spin,)
     base = args.out or Path(tempfile.mkdtemp(prefix="bench_graph_"))
     base.mkdir(parents=True, exist_ok=True)
     rows = []
     for label, name in GRAPHS:
+        if label not in wanted:
+            continue
         scenario = _scenario(name, args.duration, base)
         for k in range(args.repeat):
-            row = _run(label, scenario, base / f"{name}-{k}")
-            rows.append(row)
-            nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["cpu_ms_per_tick"].items())
-            print(f"{label:15s} RTF {row['rtf']:6.1f}x  CPU/tick {row['cpu_ms_per_tick_total']:6.2f} ms "
-                  f"({nodes})  msgs/tick {row['messages_per_tick']:5.1f}  "
-                  f"load {row['load_before']:.2f} -> {row['load_after']:.2f}", flush=True)
+            for spin in spins:
+                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-{k}", spin)
+                rows.append(row)
+                nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
+                print(f"{label:15s} {row['spin']:8s} RTF {row['rtf']:6.1f}x  CPU/tick "
+                      f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
+                      f"msgs/tick {row['messages_per_tick']:5.1f}  "
+                      f"load {row['load_before']:.2f} -> {row['load_after']:.2f}", flush=True)
+        if len(spins) > 1:
+            _compare(label, [r for r in rows if r["graph"] == label])
     (base / "bench_graph.json").write_text(json.dumps(rows, indent=1))
     print(f"runs and bench_graph.json in {base}")
     return 0

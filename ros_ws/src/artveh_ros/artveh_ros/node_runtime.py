@@ -1,10 +1,21 @@
 """How every artveh node process runs: init, executor, clean shutdown, one-line errors.
 
 The node wrappers of all packages call :func:`run_node` from their ``main()``. The executor
-is rclpy's SingleThreadedExecutor: every callback of a node is serialised, so a node's state
-needs no locks. (rclpy 7.1.6's EventsExecutor costs about a third of the CPU per message,
-``scripts/bench_executor.py``, but here it fires no timers, answers no service calls and
-ignores SIGINT, so it is not used.)
+is single-threaded: every callback of a node is serialised, so a node's state needs no
+locks. By default it is :class:`artveh_ros.spin.WaitSetExecutor`, one persistent rclpy wait
+set with messages taken directly; ``ARTVEH_SPIN=executor`` selects rclpy's
+SingleThreadedExecutor (the earlier loop: the same callbacks in the same order;
+``scripts/bench_executor.py`` and ``scripts/bench_graph.py --spin both`` compare them).
+(rclpy 7.1.6's EventsExecutor fires no timers, answers no service calls and ignores
+SIGINT, so it is not used.)
+
+Odometry: :meth:`ArtvehNode.create_subscription` hands callbacks an
+:class:`~artveh_ros.fast_odometry.OdometryView` instead of a deserialised message (the same
+fields, a sixth of the CPU); ``ARTVEH_SPIN=executor`` restores both old paths at once.
+
+Profiling: with ``ARTVEH_PROFILE=DIR`` set, a node process runs its spin loop under
+cProfile (CPU time) and writes ``DIR/<name>-<pid>.prof`` when it stops (start-up not
+included); ``ARTVEH_SPIN_STATS`` makes it print its spin loop's CPU seconds at exit.
 """
 
 from __future__ import annotations
@@ -12,9 +23,11 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import gc
+import inspect
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable
 from types import FrameType
 from typing import Any, TypeVar
@@ -22,12 +35,14 @@ from typing import Any, TypeVar
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
@@ -38,6 +53,9 @@ from artveh_model.plausibility import Bounds
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
+
+from .fast_odometry import decode_odometry
+from .spin import make_executor, spin_kind
 
 # QoS of the lockstep protocol (docs/architecture.md).
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE,
@@ -50,6 +68,11 @@ EXIT_INVALID = 2
 #: Environment of a supervised node (set by ``artveh_bringup.processes``): the signal it gets
 #: when its parent dies (a number), and the supervisor's pid.
 PARENT_DEATH_ENV, SUPERVISOR_ENV = "ARTVEH_PARENT_DEATH_SIGNAL", "ARTVEH_SUPERVISOR_PID"
+#: A directory: profile each node's spin loop there (cProfile, ``<name>-<pid>.prof``).
+PROFILE_ENV = "ARTVEH_PROFILE"
+#: Set (to anything): at exit a node prints the CPU seconds of its spin loop (start-up not
+#: included) as one line ``<name>: spin cpu <s> s`` (``scripts/bench_graph.py`` reads it).
+SPIN_STATS_ENV = "ARTVEH_SPIN_STATS"
 #: Wall seconds a lockstep tick whose inputs all came, some of them rejected, waits for good
 #: messages before it is answered with the rejected ones missing (None) [s]. Below the
 #: plant's 1 s re-offer, so a tick is answered before it is offered again.
@@ -134,9 +157,28 @@ class ArtvehNode(Node):
         kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))
         return super().create_publisher(*args, **kwargs)
 
-    def create_subscription(self, *args: Any, **kwargs: Any):
+    def create_subscription(self, msg_type: Any, topic: str, callback: Callable[..., Any], qos_profile: Any, *,
+                            view: bool | None = None, **kwargs: Any):
+        """rclpy's ``create_subscription``, lean (above); Odometry read as a view.
+
+        A nav_msgs/Odometry subscription whose callback takes the message alone gets an
+        :class:`artveh_ros.fast_odometry.OdometryView` (the same fields, bit for bit, read
+        from the CDR bytes at a sixth of the deserialiser's CPU) unless ``view=False`` or
+        ``raw=True``, or the old path is selected (``ARTVEH_SPIN=executor``).
+        """
         kwargs.setdefault("event_callbacks", SubscriptionEventCallbacks(use_default_callbacks=False))
-        return super().create_subscription(*args, **kwargs)
+        if (msg_type is Odometry and not kwargs.get("raw") and view is not False and spin_kind() != "executor"
+                and len(inspect.signature(callback).parameters) == 1):
+            kwargs["raw"] = True
+            return super().create_subscription(msg_type, topic, _odometry_view(callback), qos_profile, **kwargs)
+        return super().create_subscription(msg_type, topic, callback, qos_profile, **kwargs)
+
+
+def _odometry_view(callback: Callable[[Any], Any]) -> Callable[[bytes], Any]:
+    def on_odometry(data: bytes) -> Any:
+        msg = decode_odometry(data)
+        return callback(msg if msg is not None else deserialize_message(data, Odometry))
+    return on_odometry
 
 
 def declare(node: Node, name: str, default: Any, description: str, read_only: bool = True) -> Any:
@@ -281,16 +323,24 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if stop else None)
     node = None
     executor = None
+    profiler = None
+    spin_cpu0: float | None = None
     try:
         if stop is not None:
             stop.install()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         node = factory()
         executor.add_node(node)
         # Start-up objects (modules, the node, its scenario) live as long as the process: frozen,
         # the cyclic collector's full passes scan only what the run allocates.
         gc.collect()
         gc.freeze()
+        if os.environ.get(PROFILE_ENV):
+            import cProfile
+
+            profiler = cProfile.Profile(time.process_time)  # CPU seconds, not wall
+            profiler.enable()
+        spin_cpu0 = time.process_time()
         if stop is None:
             executor.spin()
         else:
@@ -309,6 +359,14 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         if rclpy.ok() and not (stop is not None and stop.requested):
             raise
     finally:
+        if spin_cpu0 is not None and os.environ.get(SPIN_STATS_ENV):
+            print(f"{name}: spin cpu {time.process_time() - spin_cpu0:.4f} s", file=sys.stderr, flush=True)
+        if profiler is not None:
+            profiler.disable()
+            with contextlib.suppress(OSError):
+                out = os.environ[PROFILE_ENV]
+                os.makedirs(out, exist_ok=True)
+                profiler.dump_stats(os.path.join(out, f"{name}-{os.getpid()}.prof"))
         if executor is not None:
             executor.shutdown()
         if node is not None:
