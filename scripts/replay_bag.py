@@ -5,7 +5,9 @@ Every chosen topic is published with the QoS its publishers offered when it was 
 (TRANSIENT_LOCAL for latched topics such as /world/markers), in log-time order with the
 recorded timing scaled by the rate, byte for byte (the stored CDR is sent as it is). /clock
 comes from the bag, so nodes with use_sim_time follow it; it is replayed even when --topics
-leaves it out, unless --no-clock. The bag is read with the bag layer
+leaves it out, unless --no-clock. Without --topics, a topic whose message type is not
+installed is left out (the recorder's derived /tf and /tf_static: tf2_msgs has no type
+support in the pinned wheels). The bag is read with the bag layer
 (:func:`artveh_sim.bag.reader.read_raw_bag`), so a bag whose recorder was killed replays up
 to its last complete chunk.
 
@@ -29,6 +31,15 @@ def _message_class(msgtype: str):
     """``pkg/msg/Name`` -> the generated Python class."""
     pkg, kind, name = msgtype.split("/")
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def _installed(msgtype: str) -> bool:
+    """Whether the message type's Python class is installed (else its topic cannot be replayed)."""
+    try:
+        _message_class(msgtype)
+    except (ImportError, AttributeError, ValueError):
+        return False
+    return True
 
 
 def _qos_for(channel):
@@ -83,6 +94,8 @@ def main() -> int:
     unknown = [t for t in chosen if t not in available]
     if unknown:
         artveh_env.fail(f"{args.bag}: no topic {', '.join(unknown)} in the bag (has: {', '.join(sorted(available))})")
+    if not args.topics:  # the recorder's derived frames (tf2_msgs) have no type support in the wheels
+        chosen = [t for t in chosen if _installed(available[t].msgtype)]
     if args.no_clock:
         chosen = [t for t in chosen if t != "/clock"]
     elif "/clock" in available and "/clock" not in chosen:

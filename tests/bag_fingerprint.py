@@ -194,18 +194,20 @@ def load(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, np.ndarray]]:
         return meta, {k.split(":", 1)[1]: z[k] for k in z.files if k.startswith("summary:")}
 
 
-def compare(baseline: Path, bag: Path, rtol: float = 1e-9) -> tuple[list[str], list[str]]:
+def compare(baseline: Path, bag: Path, rtol: float = 1e-9,
+            new_topics: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
     """Compare a bag with a saved baseline: ``(differences, topics equal only within rtol)``.
 
-    A difference is a topic missing or new, another count, time, text or a summary beyond
+    A difference is a topic missing or new (but for ``new_topics``: channels added since the
+    baseline, which must then be in the bag), another count, time, text or a summary beyond
     ``rtol`` (relative to the largest magnitude of that statistic, so that sums near zero do
     not make it meaningless). Keys of the baseline's diagnostics must all still be present.
     """
     meta, summaries = load(baseline)
     now = fingerprint(bag, {topic: set(m["keys"]) for topic, m in meta.items()})
-    diffs: list[str] = []
+    diffs: list[str] = [f"{t}: expected in the new bag, missing" for t in sorted(new_topics - set(now))]
     rounding: list[str] = []
-    for topic in sorted(set(meta) | set(now)):
+    for topic in sorted((set(meta) | set(now)) - new_topics):
         if topic not in now or topic not in meta:
             diffs.append(f"{topic}: only in the {'baseline' if topic in meta else 'new bag'}")
             continue

@@ -11,7 +11,9 @@ message (see :mod:`bag_fingerprint`).
 The runs pin ``controller.backend: sparse``: the baselines were recorded with the sparse QP,
 the default before the condensed form (issue 13) became it; the condensed form gives the
 same optimum within the solver's tolerance, not bit for bit (``artveh_mpc`` tests compare
-the two, closed loop included).
+the two, closed loop included). They also pin ``fidelity: extended`` (issue 11): the shipped
+paper_* files run the thesis as written (``fidelity: thesis``), the baselines were recorded
+with our extensions, which ``extended`` (the default of a file without the key) keeps.
 
 Re-record a baseline only for an intended change of behaviour, and say so in the commit.
 """
@@ -28,15 +30,20 @@ from graph_runs import SCENARIOS, run_scenario, write_scenario
 pytestmark = pytest.mark.graph
 
 DATA = Path(__file__).resolve().parent / "data"
+#: Channels added to every bag since the baselines, listed explicitly: they must be in the new
+#: bag, and every channel of the baseline must still be bit-identical (issue 17: the frames
+#: the recorder derives from odometry and articulation).
+NEW_TOPICS = frozenset({"/tf", "/tf_static"})
 
 
 @pytest.mark.parametrize("scenario", ["paper_c_circle_switching", "paper_d_fig7a"])
 def test_shipped_scenario_gives_the_baseline_bag(scenario: str, tmp_path: Path) -> None:
     controller = yaml.safe_load((SCENARIOS / f"{scenario}.yaml").read_text()).get("controller", {})
-    file = write_scenario(tmp_path / f"{scenario}.yaml", scenario, controller={**controller, "backend": "sparse"})
+    file = write_scenario(tmp_path / f"{scenario}.yaml", scenario, controller={**controller, "backend": "sparse"},
+                          fidelity="extended")
     run = run_scenario(file, tmp_path / "run")
     assert run.returncode == 0, run.stderr + run.stdout
-    diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out)
+    diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out, new_topics=NEW_TOPICS)
     assert not diffs, "\n".join(diffs)
     if rounding:
         print(f"{scenario}: equal within 1e-9 but not bit for bit on {rounding}")

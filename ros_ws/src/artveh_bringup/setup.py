@@ -12,6 +12,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/artveh_bringup']),
         ('share/artveh_bringup', ['package.xml']),
         ('share/artveh_bringup/sweeps', glob('sweeps/*.yaml')),
+        ('share/artveh_bringup/params', glob('params/*.yaml')),
+        ('share/artveh_bringup/foxglove', glob('foxglove/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -25,6 +27,7 @@ setup(
             'run_scenario = artveh_bringup.run_cli:main',
             'reproduce_thesis = artveh_bringup.reproduce_cli:main',
             'sweep = artveh_bringup.sweep:main',
+            'viz_bridge = artveh_bringup.viz_bridge:main',
         ],
     },
 )

@@ -1,6 +1,7 @@
 """The command line of one run: ``ros2 run artveh_bringup run_scenario`` (and ``scripts/run_scenario.py``).
 
-    run_scenario SCENARIO [--out DIR] [--seed N] [--realtime] [--quiet]
+    run_scenario SCENARIO [--out DIR] [--seed N] [--realtime] [--quiet] [--params FILE]
+                 [--viz [--viz-port P] [--viz-host H]]
 
 Exit codes: 0 the run completed (summary.json says how it ended), 2 invalid input (one line,
 no traceback), 3 a node failed, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
@@ -16,6 +17,7 @@ from pathlib import Path
 from .errors import EXIT_INTERRUPTED, EXIT_NODE_FAILED, RunError
 from .runner import run
 from .scenario_files import DEFAULT_SCENARIO, available_scenarios
+from .viz_options import DEFAULT_HOST, DEFAULT_PORT, is_loopback
 
 __all__ = ["main", "parser"]
 
@@ -34,7 +36,27 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override the scenario's seed (sensor noise)")
     p.add_argument("--realtime", action="store_true", help="advance on the wall clock, not lockstep")
     p.add_argument("--quiet", action="store_true", help="print only the result")
+    p.add_argument("--params", type=Path, metavar="FILE",
+                   help="ROS 2 parameter file (node names or /** -> ros__parameters) passed to every node; "
+                        "its values override the run's own (example: share/artveh_bringup/params/)")
+    p.add_argument("--viz", action="store_true",
+                   help="serve a live view for Foxglove (viz_bridge node, Foxglove WebSocket protocol)")
+    p.add_argument("--viz-port", type=_port, default=DEFAULT_PORT, metavar="P",
+                   help=f"port of the live view (default {DEFAULT_PORT})")
+    p.add_argument("--viz-host", default=DEFAULT_HOST, metavar="H",
+                   help=f"address the live view binds (default {DEFAULT_HOST}, this machine only; "
+                        "anything else serves the graph to the network, with a warning)")
     return p
+
+
+def _port(text: str) -> int:
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"port must be in 1..65535, got {port}")
+    return port
 
 
 def main(argv: list[str] | None = None, *, prog: str = "run_scenario", project_root: Path | None = None) -> int:
@@ -59,9 +81,13 @@ def _main(args: argparse.Namespace, project_root: Path | None) -> int:
         print(f"[run] {line}", file=sys.stderr, flush=True)
 
     root = project_root if project_root is not None else Path.cwd()
+    if args.viz and not is_loopback(args.viz_host):
+        print(f"warning: --viz-host {args.viz_host}: the live view is reachable beyond this machine, "
+              "without authentication", file=sys.stderr)
     try:
         result = run(args.scenario, args.out, args.seed, args.realtime, None if args.quiet else say,
-                     runs_root=root / "runs")
+                     runs_root=root / "runs", params_file=args.params,
+                     viz_port=args.viz_port if args.viz else None, viz_host=args.viz_host)
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.code

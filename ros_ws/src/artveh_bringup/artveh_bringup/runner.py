@@ -23,7 +23,7 @@ import signal
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -173,9 +173,30 @@ def _follow(monitor: GraphMonitor, procs: NodeProcesses, scenario: Any, stall_ti
             checkpoint()
 
 
+def _check_bind(host: str, port: int) -> None:
+    """That the live view's port can be bound (RunError code 2 before anything starts)."""
+    import socket
+
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            s.bind((host, port))
+    except OSError as exc:
+        raise RunError(f"--viz-port {port} on --viz-host {host}: cannot bind ({exc.strerror or exc})",
+                       EXIT_INVALID) from None
+
+
+def _viz_node(scenario_file: Path, host: str, port: int) -> NodeSpec:
+    """The live view (``viz_bridge``) of the graph."""
+    return NodeSpec("viz_bridge", "artveh_bringup", "viz_bridge",
+                    {"scenario_file": str(scenario_file), "use_sim_time": True, "host": host, "port": port})
+
+
 def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         realtime: bool = False, progress: Callable[[str], None] | None = None,
-        connect_timeout: float = 60.0, stall_timeout: float = 60.0, runs_root: Path | None = None) -> RunResult:
+        connect_timeout: float = 60.0, stall_timeout: float = 60.0, runs_root: Path | None = None,
+        *, params_file: Path | None = None, viz_port: int | None = None,
+        viz_host: str = "127.0.0.1") -> RunResult:
     """Run one scenario end to end and record it.
 
     Args:
@@ -188,6 +209,11 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         connect_timeout: wall seconds to wait for the graph to connect.
         stall_timeout: wall seconds without simulation time advancing before the run fails.
         runs_root: where default output directories go (default ``./runs``).
+        params_file: a ROS 2 parameter file passed to every node (``--params-file``, after the
+            run's own parameters, so its values win); checked first (code 2).
+        viz_port: serve the live view for Foxglove on this port (the ``viz_bridge`` node
+            joins the graph); None: no live view.
+        viz_host: the address the live view binds (default this machine only).
 
     Returns:
         The result; its ``exit_code`` is 0 when the run completed (the summary says how).
@@ -196,6 +222,11 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         RunError: invalid input (code 2) before anything was started; no free domain id (code 3).
     """
     say = progress or (lambda _line: None)
+    from .params_files import check_params_file, unknown_nodes
+
+    overrides = check_params_file(params_file) if params_file is not None else None
+    if viz_port is not None:
+        _check_bind(viz_host, viz_port)
     prep = _prepare(scenario_arg, out_dir, seed, runs_root if runs_root is not None else Path.cwd() / "runs")
     scenario = prep.scenario
     previous_term = signal.signal(signal.SIGTERM, _on_sigterm)
@@ -206,6 +237,12 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         raise
     env = dict(os.environ, ROS_DOMAIN_ID=str(lease.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime, keep_files=RUN_FILES)
+    if viz_port is not None:  # before the plant (started last), so it is subscribed when tick 0 comes
+        nodes.insert(len(nodes) - 1, _viz_node(prep.effective, viz_host, viz_port))
+    if params_file is not None and overrides is not None:
+        for name in unknown_nodes(overrides, [n.name for n in nodes]):
+            say(f"warning: --params: no node {name} in this graph (nodes: {', '.join(n.name for n in nodes)})")
+        nodes = [replace(n, params_files=(str(Path(params_file).resolve()),)) for n in nodes]
     procs = NodeProcesses(prep.logs, env, keep_fds=[lease.fileno()], on_start=lambda name, pid: lease.record(pid, name))
     monitor: GraphMonitor | None = None
     ending: Ending | None = None
@@ -231,6 +268,8 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         checkpoint()
         say(f"scenario {scenario.name} ({prep.path}), seed {scenario.seed}, domain {lease.domain_id}, "
             f"{'realtime' if realtime else 'lockstep'}")
+        if viz_port is not None:
+            say(f"live view: ws://{viz_host}:{viz_port} (Foxglove: Open connection, Foxglove WebSocket)")
         for spec in nodes:
             procs.start(spec)
         # The monitor's middleware threads start only now: every node was forked before them.

@@ -18,6 +18,14 @@ Parameters (all read-only, read once at start):
     topics (string array, default: the recorded topics of :mod:`artveh_sim.bag.topics`):
         topics to record; a topic outside the table is given as ``/name:pkg/msg/Type``.
     flush_interval (double, default 0.5): longest wall time [s] data stays in memory.
+    derive_tf (bool, default true): write the frames ``/tf`` (``map -> front_body ->
+        rear_body``, per tick, when the odometry and the articulation of a stamp have both
+        come) and ``/tf_static`` (``front_body -> articulation_joint``, once, before the first
+        ``/tf``) as ``tf2_msgs/msg/TFMessage`` channels (:mod:`artveh_sim.bag.tf`; needs
+        ``scenario_file`` for the vehicle's lengths, and /vehicle/odom and
+        /vehicle/joint_states among the topics). No node publishes them over ROS (the
+        wheels have no tf2_msgs type support); the bag's channels carry the offered QoS of
+        a publisher that would (lockstep QoS; latched for ``/tf_static``).
 
 Names: topics are given as in the table (absolute in the root namespace) and subscribed
 relative (``vehicle/odom``; ``/clock`` stays absolute), so a namespace remapping
@@ -73,10 +81,11 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from artveh_model.errors import ArtvehError
 from artveh_ros.conversions import relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
 from artveh_sim.bag.qos import make_qos
+from artveh_sim.bag.tf import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE, TfDeriver
 from artveh_sim.bag.topics import RECORDED, topic
 from artveh_sim.bag.writer import Rosbag2McapWriter
 
@@ -159,6 +168,8 @@ class Recorder(ArtvehNode):
         entries = list(declare(self, "topics", list(RECORDED),
                                "topics to record: names of the table, or /name:pkg/msg/Type"))
         flush = float(declare(self, "flush_interval", 0.5, "longest wall time data stays in memory [s]"))
+        derive_tf = bool(declare(self, "derive_tf", True,
+                                 "write /tf and /tf_static derived from odometry and articulation"))
         keep = [k for k in self.declare_parameter("keep_files", [""], ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
             description="names that may already be in output_dir (the run's own files)")).value if k]
@@ -181,6 +192,11 @@ class Recorder(ArtvehNode):
         # the resolved name of each topic as given: the bag's channel name
         self.channel_names = {t: self.resolve_topic_name(relative_topic(t)) for t in topics}
         self._clock_channel = self.resolve_topic_name(relative_topic("/clock"))
+        self._tf = self._tf_deriver(derive_tf, scenario_file, topics)
+        self._tf_channels = (self.resolve_topic_name(relative_topic(TF_TOPIC)),
+                             self.resolve_topic_name(relative_topic(TF_STATIC_TOPIC)))
+        self._odom_channel = self.channel_names.get("/vehicle/odom", "")
+        self._joint_channel = self.channel_names.get("/vehicle/joint_states", "")
         self._clock_ns = 0
         # (source timestamp [wall ns], sim time [ns]) of the /clock messages, in arrival order
         self._clock_src: list[int] = []
@@ -222,6 +238,18 @@ class Recorder(ArtvehNode):
                 data["seed"] = seed
                 text = yaml.safe_dump(data, sort_keys=False)
         return text
+
+    @staticmethod
+    def _tf_deriver(derive: bool, scenario_file: str, topics: dict[str, str]) -> TfDeriver | None:
+        """The /tf deriver, or None when not asked for or without its inputs."""
+        if not derive or not scenario_file or not {"/vehicle/odom", "/vehicle/joint_states"} <= set(topics):
+            return None
+        from artveh_model.scenario import load_scenario
+
+        try:
+            return TfDeriver(load_scenario(scenario_file).vehicle_params())
+        except ArtvehError as exc:
+            raise RecorderError(f"scenario_file: {exc}") from None
 
     # ------------------------------------------------------------------ subscriptions
 
@@ -291,6 +319,23 @@ class Recorder(ArtvehNode):
                 offered = []
             self.writer.add_topic(channel, self.topic_types[name], offered)
         self.writer.write(channel, data, log_time)
+        if self._tf is not None and channel in (self._odom_channel, self._joint_channel):
+            self._derive_tf(channel, data)
+
+    def _derive_tf(self, channel: str, data: bytes) -> None:
+        """Write the tick's /tf once its odometry and articulation are both in (/tf_static first)."""
+        assert self._tf is not None
+        out = self._tf.odometry(data) if channel == self._odom_channel else self._tf.joint_states(data)
+        if out is None:
+            return
+        stamp, tf_cdr = out
+        tf_channel, static_channel = self._tf_channels
+        if static_channel not in self.writer.topics:
+            self.writer.add_topic(static_channel, TF_TYPE, [qos_from_rclpy(LATCHED_QOS)])
+            self.writer.write(static_channel, self._tf.static_cdr(stamp), stamp)
+        if tf_channel not in self.writer.topics:
+            self.writer.add_topic(tf_channel, TF_TYPE, [qos_from_rclpy(STATE_QOS)])
+        self.writer.write(tf_channel, tf_cdr, stamp)
 
     # ------------------------------------------------------------------ closing
 
