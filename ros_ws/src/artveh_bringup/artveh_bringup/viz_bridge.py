@@ -24,14 +24,13 @@ one line when the port cannot be bound or a parameter is bad.
 """
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from artveh_model.errors import ArtvehError
-from artveh_ros.conversions import relative_topic
+from artveh_ros.conversions import message_class, relative_topic
 from artveh_ros.node_runtime import ArtvehNode, declare, run_node
 from artveh_sim.bag.tf import TF_STATIC_TOPIC, TF_TOPIC
 from artveh_sim.bag.topics import RECORDED, topic
@@ -46,15 +45,6 @@ DEPTH = 50
 
 class VizBridgeError(ArtvehError):
     """Invalid viz_bridge parameters (one line; exit code 2)."""
-
-
-def _msg_class(msgtype: str) -> type:
-    pkg, _, name = msgtype.split("/")
-    try:
-        cls: type = getattr(importlib.import_module(f"{pkg}.msg"), name)
-    except (ImportError, AttributeError):
-        raise VizBridgeError(f"message type {msgtype} is not installed") from None
-    return cls
 
 
 class VizBridge(ArtvehNode):
@@ -77,7 +67,7 @@ class VizBridge(ArtvehNode):
                 types[e] = topic(e).msgtype
             except KeyError:
                 raise VizBridgeError(f"topics: {e!r} is not in the topic table") from None
-        self._classes = {t: _msg_class(typ) for t, typ in types.items()}
+        self._classes = {t: message_class(typ, VizBridgeError) for t, typ in types.items()}
         # channels carry the resolved names (a namespaced graph keeps its prefix)
         self.channel_names = {t: self.resolve_topic_name(relative_topic(t)) for t in types}
         self.view = LiveView({self.channel_names[t]: typ for t, typ in types.items()}, params, host=host, port=port,

@@ -16,8 +16,8 @@ from shapely.geometry import LineString, Polygon
 
 from artveh_model import scenario as sc
 from artveh_model.errors import ModelError, ScenarioError
-from artveh_model.scenario.fidelity import resolve_section
 from artveh_model.params import VehicleParams
+from artveh_model.scenario.fidelity import resolve_section
 from artveh_model.schedule import PiecewiseConstant
 from artveh_model.slip import CoupledRearSlip, ScheduledSlip, TerrainSlip
 

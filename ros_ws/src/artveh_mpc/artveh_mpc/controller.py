@@ -24,7 +24,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import ControllerConfig
 from artveh_model.scenario.fidelity import DEFAULT_FIDELITY, resolve_section
@@ -356,7 +355,7 @@ def predict_path(
     slip held at their measured values; the plan is extended by holding its last input.
     ``rk4_step``'s arithmetic runs here on Python floats, operation for operation (as
     ``kinematics.integrate_held_rate`` does), so the poses are bit for bit those of
-    :func:`predict_path_reference` at about a tenth of its cost (a unit test compares them).
+    a loop of ``rk4_step`` calls on arrays, at about a tenth of its cost (a unit test compares them).
 
     Args:
         pose: ``[x1, y1, theta1, gamma]`` [m, m, rad, rad].
@@ -424,39 +423,6 @@ def _den(den: float) -> float:
     if abs(den) < 1e-12:
         raise ZeroDivisionError("singular configuration")
     return den
-
-
-def predict_path_reference(
-    pose: NDArray[np.float64],
-    v: float,
-    u_plan: NDArray[np.float64],
-    p: VehicleParams,
-    ts: float,
-    horizon: int,
-    beta: float = 0.0,
-    alpha: float = 0.0,
-    substeps: int = 4,
-) -> NDArray[np.float64]:
-    """:func:`predict_path` with ``rk4_step`` on arrays (the reference its floats are tested against).
-    """
-    x = np.asarray(pose, dtype=np.float64).reshape(4)
-    plan = np.asarray(u_plan, dtype=np.float64).ravel()
-    if plan.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(plan)) and math.isfinite(v)):
-        return np.zeros((0, 3))
-    out = np.empty((horizon + 1, 3))
-    out[0] = x[:3]
-    dt = ts / substeps
-    try:
-        for n in range(horizon):
-            u = np.array([v, plan[min(n, plan.size - 1)]])
-            for _ in range(substeps):
-                x = rk4_step(x, u, p, dt, beta, alpha)
-            out[n + 1] = x[:3]
-    except Exception:  # noqa: BLE001 - a singular pose: publish nothing rather than crash
-        return np.zeros((0, 3))
-    if not np.all(np.isfinite(out)):
-        return np.zeros((0, 3))
-    return out
 
 
 def controller_from_config(cfg: ControllerConfig, p: VehicleParams, ts: float, **overrides: Any) -> PathController:

@@ -1,11 +1,47 @@
 """predict_path (Python floats) gives the poses of predict_path_reference (rk4_step on arrays) bit for bit."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
+from artveh_model.kinematics import rk4_step
 from artveh_model.params import VehicleParams
-from artveh_mpc.controller import predict_path, predict_path_reference
+from artveh_mpc.controller import predict_path
+
+
+def predict_path_reference(
+    pose: NDArray[np.float64],
+    v: float,
+    u_plan: NDArray[np.float64],
+    p: VehicleParams,
+    ts: float,
+    horizon: int,
+    beta: float = 0.0,
+    alpha: float = 0.0,
+    substeps: int = 4,
+) -> NDArray[np.float64]:
+    """:func:`predict_path` as a loop of ``rk4_step`` on arrays: the reference its floats are tested against."""
+    x = np.asarray(pose, dtype=np.float64).reshape(4)
+    plan = np.asarray(u_plan, dtype=np.float64).ravel()
+    if plan.size == 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(plan)) and math.isfinite(v)):
+        return np.zeros((0, 3))
+    out = np.empty((horizon + 1, 3))
+    out[0] = x[:3]
+    dt = ts / substeps
+    try:
+        for n in range(horizon):
+            u = np.array([v, plan[min(n, plan.size - 1)]])
+            for _ in range(substeps):
+                x = rk4_step(x, u, p, dt, beta, alpha)
+            out[n + 1] = x[:3]
+    except Exception:  # noqa: BLE001 - a singular pose: publish nothing rather than crash
+        return np.zeros((0, 3))
+    if not np.all(np.isfinite(out)):
+        return np.zeros((0, 3))
+    return out
 
 
 @pytest.mark.parametrize("seed", range(4))

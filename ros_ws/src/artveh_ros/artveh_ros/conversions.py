@@ -5,6 +5,7 @@ The ROS-free parsing side (odometry, joint states, scans to numbers) is
 """
 from __future__ import annotations
 
+import importlib
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -15,12 +16,27 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 
 from artveh_model.diagnostics import StatusSchema
+from artveh_model.errors import ArtvehError
 from artveh_model.stamps import set_yaw
 
-__all__ = ["relative_topic", "path_msg", "diagnostic_array"]
+__all__ = ["relative_topic", "path_msg", "diagnostic_array", "message_class"]
 
 #: Topics that keep their absolute name in any namespace (the contract's /clock).
 ABSOLUTE_TOPICS = frozenset({"/clock"})
+
+
+def message_class(msgtype: str, error: type[ArtvehError] = ArtvehError) -> type:
+    """The installed Python class of a ROS type name (``nav_msgs/msg/Odometry``).
+
+    Raises:
+        error: The type's package or message is not installed (one line for the node).
+    """
+    pkg, _, name = msgtype.split("/")
+    try:
+        cls: type = getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError):
+        raise error(f"message type {msgtype} is not installed") from None
+    return cls
 
 
 def relative_topic(name: str) -> str:

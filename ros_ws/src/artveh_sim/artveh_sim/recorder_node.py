@@ -68,7 +68,6 @@ from __future__ import annotations
 
 import bisect
 import contextlib
-import importlib
 import time
 from pathlib import Path
 from typing import Any
@@ -80,7 +79,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from artveh_model.errors import ArtvehError
-from artveh_ros.conversions import relative_topic
+from artveh_ros.conversions import message_class, relative_topic
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
@@ -144,15 +143,6 @@ def qos_from_rclpy(profile: Any) -> Any:
     )
 
 
-def _msg_class(msgtype: str) -> type:
-    pkg, _, name = msgtype.split("/")
-    try:
-        cls: type = getattr(importlib.import_module(f"{pkg}.msg"), name)
-    except (ImportError, AttributeError):
-        raise RecorderError(f"message type {msgtype} is not installed") from None
-    return cls
-
-
 class Recorder(ArtvehNode):
     """Records topics raw into a rosbag2/MCAP bag; see the module docstring.
 
@@ -176,7 +166,7 @@ class Recorder(ArtvehNode):
         if not out:
             raise RecorderError("output_dir: required")
         topics = parse_topics(entries)
-        classes = {t: _msg_class(typ) for t, typ in topics.items()}
+        classes = {t: message_class(typ, RecorderError) for t, typ in topics.items()}
         scenario_text = self._scenario_text(scenario_file, seed)
         try:
             self.writer = Rosbag2McapWriter(out, keep=keep, flush_interval=flush)
