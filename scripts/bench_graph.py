@@ -16,14 +16,17 @@ fixed simulated time, and prints from each run's summary.json:
 wait-set loop and rclpy's SingleThreadedExecutor, :mod:`artveh_ros.spin`) alternately,
 A/B/A/B, and prints per graph and loop the median real-time factor and CPU per tick and
 their ratio, so that the comparison shares the machine's load. ``--graphs`` picks graphs by
-key (``open``, ``path``, ``nav``).
+key (``open``, ``path``, ``nav``). ``--viz both`` alternates each run without and with the
+live view (``run_scenario --viz`` with a Foxglove client subscribed to every channel,
+:mod:`artveh_bringup.live_view_client`) and prints the ratio (issue 17: at most 10% slower).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
 (Paper D Fig 7a: the Bug planner). Machines of one kind differ by up to 4x in absolute speed:
 compare figures of one sitting (``--repeat`` runs each graph several times back to back).
 
-    scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both] [--out DIR]
+    scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
+                           [--viz off|on|both] [--out DIR]
 """
 from __future__ import annotations
 
@@ -44,6 +47,7 @@ GRAPHS = (("open loop", "paper_a_scurve_slip10"), ("path following", "paper_c_ci
           ("navigation", "paper_d_fig7a"))
 KEYS = {"open": "open loop", "path": "path following", "nav": "navigation"}
 SPINS = ("waitset", "executor")
+VIZ = ("off", "on")
 
 
 def _scenario(name: str, duration: float, out: Path) -> Path:
@@ -57,15 +61,43 @@ def _scenario(name: str, duration: float, out: Path) -> Path:
     return path
 
 
-def _run(label: str, scenario: Path, out: Path, spin: str | None = None) -> dict:
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _watch(port: int, proc: subprocess.Popen) -> int:
+    """Subscribe a Foxglove client to every channel of the live view until the run ends; messages received."""
+    from artveh_bringup.live_view_client import FoxgloveClient
+
+    client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=120.0)
+    try:
+        client.read_until(lambda r: bool(r.channels), 60.0)
+        client.subscribe(*client.received.topic_ids())
+        while proc.poll() is None:
+            client.read(0.5)
+        return sum(len(v) for v in client.received.messages.values())
+    finally:
+        client.close()
+
+
+def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False) -> dict:
     from artveh_bringup.executables import executable_command
 
-    cmd = executable_command("artveh_bringup", "run_scenario", [str(scenario), "--out", str(out), "--quiet"])
+    extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
+    cmd = executable_command("artveh_bringup", "run_scenario", [str(scenario), "--out", str(out), "--quiet", *extra])
     env = dict(os.environ, ARTVEH_SPIN_STATS="1")
     if spin is not None:
         env["ARTVEH_SPIN"] = spin
     load0 = os.getloadavg()[0]
-    proc = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL, env=env)
+    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             stdin=subprocess.DEVNULL, env=env)
+    seen = _watch(port, child) if viz else 0
+    _, stderr = child.communicate()
+    proc = subprocess.CompletedProcess(cmd, child.returncode, "", stderr)
     load1 = os.getloadavg()[0]
     if proc.returncode != 0:
         raise SystemExit(f"error: {label}: run_scenario exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
@@ -74,25 +106,28 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None) -> dict
     cpu = {n: 1e3 * float(c) / ticks for n, c in sorted(s["node_cpu_seconds"].items())}
     spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
-    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "rtf": s["real_time_factor"],
+    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz],
+            "viz_messages": seen, "rtf": s["real_time_factor"],
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
             "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
             "load_before": load0, "load_after": load1}
 
 
-def _compare(label: str, rows: list[dict]) -> None:
-    """Medians per spin loop of one graph's runs, and the ratio of the first loop to the second."""
+def _compare(label: str, rows: list[dict], key: str, values: tuple[str, str]) -> None:
+    """Medians per value of ``key`` (the spin loop or the live view) of one graph's runs, and the
+    ratio of the first value to the second."""
     med = {}
-    for spin in SPINS:
-        mine = [r for r in rows if r["spin"] == spin]
-        med[spin] = (statistics.median(r["rtf"] for r in mine),
-                     statistics.median(r["spin_cpu_ms_per_tick_total"] for r in mine),
-                     min(r["load_before"] for r in mine), max(r["load_after"] for r in mine), len(mine))
-        print(f"{label:15s} {spin:8s} median of {med[spin][4]}: RTF {med[spin][0]:6.1f}x  "
-              f"CPU/tick {med[spin][1]:6.2f} ms  (load {med[spin][2]:.2f}-{med[spin][3]:.2f})")
-    a, b = med[SPINS[0]], med[SPINS[1]]
-    print(f"{label:15s} {SPINS[0]} / {SPINS[1]}: RTF x{a[0] / b[0]:.2f}, CPU per tick x{a[1] / b[1]:.2f}", flush=True)
+    for value in values:
+        mine = [r for r in rows if r[key] == value]
+        med[value] = (statistics.median(r["rtf"] for r in mine),
+                      statistics.median(r["spin_cpu_ms_per_tick_total"] for r in mine),
+                      min(r["load_before"] for r in mine), max(r["load_after"] for r in mine), len(mine))
+        print(f"{label:15s} {key} {value:8s} median of {med[value][4]}: RTF {med[value][0]:6.1f}x  "
+              f"CPU/tick {med[value][1]:6.2f} ms  (load {med[value][2]:.2f}-{med[value][3]:.2f})")
+    a, b = med[values[0]], med[values[1]]
+    print(f"{label:15s} {key} {values[0]} / {values[1]}: RTF x{a[0] / b[0]:.2f}, CPU per tick x{a[1] / b[1]:.2f}",
+          flush=True)
 
 
 def _spin_cpu(logs: Path) -> dict[str, float]:
@@ -118,6 +153,8 @@ def main() -> int:
     parser.add_argument("--graphs", default="open,path,nav", help="graphs by key, comma separated (default all)")
     parser.add_argument("--spin", choices=(*SPINS, "both"), default=None,
                         help="the nodes' spin loop (ARTVEH_SPIN); both: alternate A/B and print ratios")
+    parser.add_argument("--viz", choices=(*VIZ, "both"), default="off",
+                        help="with the live view and a client subscribed to all; both: alternate, print ratios")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
@@ -127,6 +164,7 @@ def main() -> int:
         parser.error(f"--graphs: keys among {', '.join(KEYS)}")
     wanted = {KEYS[k] for k in keys}
     spins: tuple[str | None, ...] = SPINS if args.spin == "both" else (args.spin,)
+    vizs: tuple[bool, ...] = (False, True) if args.viz == "both" else (args.viz == "on",)
     base = args.out or Path(tempfile.mkdtemp(prefix="bench_graph_"))
     base.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -135,16 +173,20 @@ def main() -> int:
             continue
         scenario = _scenario(name, args.duration, base)
         for k in range(args.repeat):
-            for spin in spins:
-                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-{k}", spin)
+            for spin, viz in [(s, v) for s in spins for v in vizs]:
+                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
-                print(f"{label:15s} {row['spin']:8s} RTF {row['rtf']:6.1f}x  CPU/tick "
+                shown = f" viz {row['viz']} ({row['viz_messages']} msgs to the client)" if args.viz != "off" else ""
+                print(f"{label:15s} {row['spin']:8s}{shown} RTF {row['rtf']:6.1f}x  CPU/tick "
                       f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
                       f"msgs/tick {row['messages_per_tick']:5.1f}  "
                       f"load {row['load_before']:.2f} -> {row['load_after']:.2f}", flush=True)
+        mine = [r for r in rows if r["graph"] == label]
         if len(spins) > 1:
-            _compare(label, [r for r in rows if r["graph"] == label])
+            _compare(label, mine, "spin", SPINS)
+        if len(vizs) > 1:
+            _compare(label, mine, "viz", VIZ)
     (base / "bench_graph.json").write_text(json.dumps(rows, indent=1))
     print(f"runs and bench_graph.json in {base}")
     return 0

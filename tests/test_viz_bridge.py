@@ -1,6 +1,6 @@
 """Issue 17: the live view for Foxglove (``viz_bridge``, ``run_scenario.py --viz``).
 
-A plain WebSocket client (subprotocol ``foxglove.websocket.v1``, :mod:`foxglove_ws_client`)
+A plain WebSocket client (subprotocol ``foxglove.websocket.v1``, :mod:`artveh_bringup.live_view_client`)
 checks the server ROS-free first (:class:`artveh_bringup.live_view.LiveView`: channels with
 the bag's ros2msg schemas, raw CDR forwarded, latched data re-sent to a late subscriber),
 then a whole run with ``--viz``: server info, the channel list (every recorded topic plus
@@ -17,9 +17,9 @@ import time
 from pathlib import Path
 
 import pytest
-from foxglove_ws_client import SUBPROTOCOL, FoxgloveClient
 from test_tf_frames import _joint_cdr, _odom_cdr
 
+from artveh_bringup.live_view_client import SUBPROTOCOL, FoxgloveClient
 from artveh_bringup.viz_options import is_loopback
 from artveh_model.params import VehicleParams
 from artveh_sim.bag.tf import TF_TYPE

@@ -1,11 +1,12 @@
-"""A plain WebSocket client of the Foxglove protocol (``foxglove.websocket.v1``), for tests.
+"""A plain WebSocket client of the Foxglove protocol (``foxglove.websocket.v1``): what the live
+view's tests and ``scripts/bench_graph.py --viz both`` connect with.
 
 The pinned foxglove-sdk (0.30.3) serves the protocol under its current name,
 ``foxglove.sdk.v1`` (the same messages; the Foxglove app offers both names), and refuses a
 handshake offering only the old one; this client offers both (:data:`SUBPROTOCOLS`), as the
 app does, and :attr:`FoxgloveClient.subprotocol` says which the server chose.
 
-Only what a test needs, on the ``websockets`` library's synchronous client: the JSON control
+Only what a check needs, on the ``websockets`` library's synchronous client: the JSON control
 messages (``serverInfo``, ``advertise``, ``subscribe``) and the binary ``messageData`` (opcode
 1: uint32 subscription id, uint64 log time [ns], payload) and ``time`` (opcode 2) frames.
 """
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from websockets.sync.client import ClientConnection, connect
+from websockets.typing import Subprotocol
 
 SUBPROTOCOL = "foxglove.websocket.v1"
 #: What the client offers: the protocol's first name and its current one (foxglove-sdk >= 0.x).
@@ -47,8 +49,8 @@ class FoxgloveClient:
             try:
                 with warnings.catch_warnings():  # websockets 17 prefers a with block; the tests close it
                     warnings.simplefilter("ignore", DeprecationWarning)
-                    self.ws: ClientConnection = connect(url, subprotocols=list(subprotocols), open_timeout=5,
-                                                        max_size=None)
+                    offered = [Subprotocol(s) for s in subprotocols]
+                    self.ws: ClientConnection = connect(url, subprotocols=offered, open_timeout=5, max_size=None)
                 break
             except (OSError, TimeoutError):
                 if time.monotonic() > deadline:
