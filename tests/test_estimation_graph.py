@@ -159,8 +159,9 @@ def test_sensors_with_estimation_truth_leave_the_truth_bit_for_bit(tmp_path):
     sensors (the plant integrates sub-step by sub-step then, with the same arithmetic)."""
     from graph_runs import canonical_messages, write_scenario
 
-    plain = run_scenario(write_scenario(tmp_path / "plain.yaml", "paper_c_circle_switching", duration=10.0),
-                         tmp_path / "plain")
+    # circle_estimated is paper_c_circle_switching with sensors, under fidelity: extended
+    plain = run_scenario(write_scenario(tmp_path / "plain.yaml", "paper_c_circle_switching", duration=10.0,
+                                        fidelity="extended"), tmp_path / "plain")
     sensed_file = _scenario(tmp_path, 10.0, estimation="truth", name="paper_c_circle_switching")
     sensed = run_scenario(sensed_file, tmp_path / "sensed")
     assert plain.returncode == 0 and sensed.returncode == 0, plain.stdout + sensed.stdout

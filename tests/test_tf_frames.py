@@ -140,7 +140,7 @@ def test_tf_in_a_bag_is_the_rear_body_pose_of_the_same_tick(tmp_path: Path) -> N
     """100 random ticks of a navigation run (the articulation varies): /tf vs rear_pose to 1e-9."""
     from rosbags.rosbag2 import Reader
 
-    file = write_scenario(tmp_path / "nav.yaml", "paper_d_fig7a", duration=30.0)
+    file = write_scenario(tmp_path / "nav.yaml", "paper_d_fig7a", duration=30.0, fidelity="extended")
     run = run_scenario(file, tmp_path / "run")
     assert run.returncode == 0, run.stderr + run.stdout
     params = load_scenario(run.out / "scenario.yaml").vehicle_params()
