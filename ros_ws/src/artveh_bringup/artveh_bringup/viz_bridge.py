@@ -104,11 +104,10 @@ class VizBridge(ArtvehNode):
     def _on_timer(self) -> None:
         """Subscribe latched topics once their publishers are known; re-send latched data to new clients."""
         for name in list(self._pending):
-            pubs = self.get_publishers_info_by_topic(self.channel_names[name])
-            if not pubs:
+            durability = self.publishers_durability(self.channel_names[name])
+            if durability is None:
                 continue
-            latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-            self._subscribe(name, DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+            self._subscribe(name, durability)
             self._pending.remove(name)
         self.view.poll()
 

@@ -157,6 +157,19 @@ class ArtvehNode(Node):
         kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))
         return super().create_publisher(*args, **kwargs)
 
+    def publishers_durability(self, topic: str) -> DurabilityPolicy | None:
+        """The durability a subscriber must ask for to match every publisher of ``topic``.
+
+        Returns:
+            None while no publisher is known; TRANSIENT_LOCAL when all of them latch (a late
+            subscriber then gets the last message); else VOLATILE.
+        """
+        pubs = self.get_publishers_info_by_topic(topic)
+        if not pubs:
+            return None
+        latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
+        return DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE
+
     def create_subscription(self, msg_type: Any, topic: str, callback: Callable[..., Any], qos_profile: Any, *,
                             view: bool | None = None, **kwargs: Any):
         """rclpy's ``create_subscription``, lean (above); Odometry read as a view.

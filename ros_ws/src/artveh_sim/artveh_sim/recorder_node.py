@@ -263,13 +263,12 @@ class Recorder(ArtvehNode):
                                       values=[KeyValue(key=t, value=str(n)) for t, n in sorted(matched.items())])
             self._status_pub.publish(DiagnosticArray(status=[status]))
         for name in list(self._pending):
-            pubs = self.get_publishers_info_by_topic(self.channel_names[name])
-            if not pubs:
+            durability = self.publishers_durability(self.channel_names[name])
+            if durability is None:
                 continue
-            latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-            self._subscribe(name, DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+            self._subscribe(name, durability)
             self._pending.remove(name)
-            self.get_logger().debug(f"{name}: subscribed {'transient_local' if latched else 'volatile'}")
+            self.get_logger().debug(f"{name}: subscribed {durability.name.lower()}")
 
     def _on_flush_timer(self) -> None:
         if not self._closed:
