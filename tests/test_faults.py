@@ -327,7 +327,7 @@ def test_sigterm_of_the_orchestrator_stops_cleanly(tmp_path: Path) -> None:
     nodes = _children(proc.pid)
     proc.send_signal(signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 143, stderr
+    assert proc.returncode == 143, (stderr, _summary(out))
     assert not any(_alive(p) for p in nodes)
     s = _summary(out)
     assert s["outcome"] == "interrupted" and "SIGTERM" in s["failure"]

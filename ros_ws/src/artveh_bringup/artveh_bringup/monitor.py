@@ -100,13 +100,16 @@ class GraphMonitor:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
         from rosgraph_msgs.msg import Clock
 
         from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode
 
         self.rclpy = rclpy
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        # No rclpy signal handlers: they would shut this context down on SIGTERM/SIGINT while the
+        # runner's own handler is still pending, and the run would end as a failure, not interrupted.
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = ArtvehNode("run_scenario", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)

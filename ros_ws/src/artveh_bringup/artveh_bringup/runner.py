@@ -83,8 +83,9 @@ class _Prepared:
         return self.out_dir / "logs"
 
 
-class _Terminated(Exception):
-    """SIGTERM reached the orchestrator."""
+class _Terminated(BaseException):
+    """SIGTERM reached the orchestrator (a BaseException, like KeyboardInterrupt: no ``except
+    Exception`` on the way, in our code or a library's, may swallow it)."""
 
 
 def _on_sigterm(_signum: int, _frame: object) -> None:

@@ -27,8 +27,9 @@ import inspect
 import os
 import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import Any, TypeVar
 
@@ -271,18 +272,24 @@ class LockstepNode(ArtvehNode):
 
 class _StopSignals:
     """SIGINT/SIGTERM as a request to stop at a safe point (``graceful_stop``): the first sets
-    :attr:`requested`, a second raises KeyboardInterrupt at once."""
+    :attr:`requested`, a second raises KeyboardInterrupt at once.
+
+    A signal that comes after the parent has died is not a second request: the kernel sends
+    the parent-death signal again each time the orphan is reparented (from the dying
+    orchestrator's threads), and cutting the drain short there would lose messages.
+    """
 
     def __init__(self) -> None:
         self.requested = False
         self._previous: dict[int, Any] = {}
+        self._parent = os.getppid()
 
     def install(self) -> None:
         for s in (signal.SIGINT, signal.SIGTERM):
             self._previous[s] = signal.signal(s, self._on_signal)
 
     def _on_signal(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002 - signal API
-        if self.requested:
+        if self.requested and os.getppid() == self._parent:
             raise KeyboardInterrupt
         self.requested = True
 
@@ -290,6 +297,22 @@ class _StopSignals:
         for s, h in self._previous.items():
             signal.signal(s, h)
         self._previous.clear()
+
+
+@contextlib.contextmanager
+def stop_signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM ignored inside (from the main thread; elsewhere a no-op): for a step
+    that must not be cut in half, such as writing a bag's summary and footer. The process is
+    stopping anyway; the handlers in place before are restored after it."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
 def _die_with_parent() -> None:

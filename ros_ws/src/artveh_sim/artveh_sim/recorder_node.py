@@ -61,7 +61,9 @@ SIGTERM stops spinning with the ROS context still valid (``run_node(..., gracefu
 instead of rclpy's handlers, which would shut the context down at once), then the node keeps taking
 messages that are already queued until none arrived for 0.3 s (at most 2 s), then closes
 the bag (summary, final metadata.yaml with per-topic counts). A second signal closes at
-once. A killed recorder (SIGKILL) leaves a bag that is complete up to its last flush
+once; signals during the closing itself are ignored (a bag always gets its footer), and so
+are the repeated parent-death signals of an orphan (they are not a second request). A
+killed recorder (SIGKILL) leaves a bag that is complete up to its last flush
 (<= ~0.75 s old).
 """
 from __future__ import annotations
@@ -80,7 +82,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from artveh_model.errors import ArtvehError
 from artveh_ros.conversions import message_class, relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node, stop_signals_deferred
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
 from artveh_sim.bag.qos import make_qos
@@ -342,7 +344,8 @@ class Recorder(ArtvehNode):
         if self._closed:
             return self.writer.message_counts
         self._closed = True
-        self.writer.close()
+        with stop_signals_deferred():  # a second Ctrl-C must not leave a bag without its footer
+            self.writer.close()
         counts = self.writer.message_counts
         total = sum(counts.values())
         self.get_logger().info(

@@ -1,0 +1,40 @@
+"""The graceful stop's signal rules (node_runtime): a second request cuts short, an orphan's
+repeated parent-death signal does not, and a deferred step is never cut."""
+from __future__ import annotations
+
+import os
+import signal
+
+import pytest
+
+from artveh_ros.node_runtime import _StopSignals, stop_signals_deferred
+
+
+def test_second_signal_from_a_living_parent_cuts_short() -> None:
+    stop = _StopSignals()
+    stop._on_signal(signal.SIGTERM, None)
+    assert stop.requested
+    with pytest.raises(KeyboardInterrupt):
+        stop._on_signal(signal.SIGINT, None)
+
+
+def test_repeated_signal_of_an_orphan_is_not_a_second_request() -> None:
+    stop = _StopSignals()
+    stop._parent = os.getppid() + 1  # the parent this process had is gone: it was reparented
+    stop._on_signal(signal.SIGTERM, None)
+    stop._on_signal(signal.SIGTERM, None)  # the kernel's parent-death signal, again
+    assert stop.requested
+
+
+def test_deferred_step_survives_sigterm_and_restores_the_handler() -> None:
+    seen: list[int] = []
+    previous = signal.signal(signal.SIGTERM, lambda s, _f: seen.append(s))
+    try:
+        with stop_signals_deferred():
+            os.kill(os.getpid(), signal.SIGTERM)  # ignored: the handler from before is not called
+            assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+        assert seen == []
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert seen == [signal.SIGTERM]  # the handler from before is back
+    finally:
+        signal.signal(signal.SIGTERM, previous)
