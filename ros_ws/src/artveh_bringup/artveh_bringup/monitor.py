@@ -13,7 +13,7 @@ import math
 import os
 import threading
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -92,9 +92,12 @@ class GraphMonitor:
     Args:
         domain_id: The run's ``ROS_DOMAIN_ID`` (set in this process's environment, with
             localhost-only discovery, before rclpy is initialised).
+        stop_check: Called after each turn of the executor; raises to stop the run (the
+            runner's signal handlers only take note, so that no exception is raised inside
+            rclpy's C++ code, where pybind11 turns it into a RuntimeError).
     """
 
-    def __init__(self, domain_id: int) -> None:
+    def __init__(self, domain_id: int, stop_check: Callable[[], None] | None = None) -> None:
         os.environ["ROS_DOMAIN_ID"] = str(domain_id)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         import rclpy
@@ -106,9 +109,9 @@ class GraphMonitor:
         from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode
 
         self.rclpy = rclpy
+        self._stop_check = stop_check or (lambda: None)
         self.context = rclpy.Context()
-        # No rclpy signal handlers: they would shut this context down on SIGTERM/SIGINT while the
-        # runner's own handler is still pending, and the run would end as a failure, not interrupted.
+        # No rclpy signal handlers: the runner has its own (they would shut this context down).
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = ArtvehNode("run_scenario", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -155,7 +158,12 @@ class GraphMonitor:
             left = end - time.monotonic()
             if left <= 0:
                 return
-            self.executor.spin_once(timeout_sec=min(left, 0.05))
+            self._spin_once(min(left, 0.05))
+
+    def _spin_once(self, timeout: float) -> None:
+        """One turn of the executor, then the stop check (it raises there, between callbacks)."""
+        self.executor.spin_once(timeout_sec=timeout)
+        self._stop_check()
 
     def snapshot(self) -> Progress:
         """A copy of the progress so far."""
@@ -185,7 +193,7 @@ class GraphMonitor:
         while pub.get_subscription_count() < 1:
             if time.monotonic() > end:
                 return False
-            self.executor.spin_once(timeout_sec=0.05)
+            self._spin_once(0.05)
         pub.publish(Empty())
         return True
 

@@ -85,11 +85,28 @@ class _Prepared:
 
 class _Terminated(BaseException):
     """SIGTERM reached the orchestrator (a BaseException, like KeyboardInterrupt: no ``except
-    Exception`` on the way, in our code or a library's, may swallow it)."""
+    Exception`` on the way may swallow it)."""
 
 
-def _on_sigterm(_signum: int, _frame: object) -> None:
-    raise _Terminated()
+class _StopRequest:
+    """SIGINT and SIGTERM during a run: the handler only takes note, :meth:`check` raises
+    (KeyboardInterrupt or :class:`_Terminated`) at a safe point: after a turn of the monitor's
+    executor, between node starts. Raised from the handler itself, the exception could land
+    inside rclpy's C++ (taking a message), which reports it as a RuntimeError: the run then
+    ended as an internal failure (exit 3) instead of interrupted (130/143)."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+
+    def __call__(self, signum: int, _frame: object) -> None:
+        if self.signal is None:
+            self.signal = signum
+
+    def check(self) -> None:
+        if self.signal == signal.SIGTERM:
+            raise _Terminated()
+        if self.signal == signal.SIGINT:
+            raise KeyboardInterrupt
 
 
 def _create_out_dir(out_dir: Path) -> None:
@@ -230,11 +247,17 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         _check_bind(viz_host, viz_port)
     prep = _prepare(scenario_arg, out_dir, seed, runs_root if runs_root is not None else Path.cwd() / "runs")
     scenario = prep.scenario
-    previous_term = signal.signal(signal.SIGTERM, _on_sigterm)
+    stop = _StopRequest()
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def restore_signals() -> None:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
     try:
         lease = lease_domain_id()
     except BaseException:
-        signal.signal(signal.SIGTERM, previous_term)
+        restore_signals()
         raise
     env = dict(os.environ, ROS_DOMAIN_ID=str(lease.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime, keep_files=RUN_FILES)
@@ -272,9 +295,10 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         if viz_port is not None:
             say(f"live view: ws://{viz_host}:{viz_port} (Foxglove: Open connection, Foxglove WebSocket)")
         for spec in nodes:
+            stop.check()
             procs.start(spec)
         # The monitor's middleware threads start only now: every node was forked before them.
-        monitor = GraphMonitor(lease.domain_id)
+        monitor = GraphMonitor(lease.domain_id, stop_check=stop.check)
         wall_start = run_start
         _connect(monitor, procs, nodes, connect_timeout)
         connected = True
@@ -296,8 +320,8 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         error = f"internal failure ({type(exc).__name__}: {exc}); traceback in {trace}"
     finally:
         # Stopping is bounded by its grace periods; a second Ctrl-C (or SIGTERM) does not cut it short.
-        previous_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        for s in previous:
+            signal.signal(s, signal.SIG_IGN)
         try:
             wall_run = time.monotonic() - run_start
             cpu = procs.cpu_seconds()
@@ -316,6 +340,5 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
                 monitor.close()
             write_summary(prep.out_dir, summary)
         finally:
-            signal.signal(signal.SIGINT, previous_int)
-            signal.signal(signal.SIGTERM, previous_term)
+            restore_signals()
     return RunResult(result.exit_code, summary, prep.out_dir)
