@@ -134,6 +134,35 @@ def test_tf_message_stamp_and_definition() -> None:
     assert (stamp.sec, stamp.nanosec) == (12_345, 123)
 
 
+def test_struct_cdr_is_rosbags_cdr_byte_for_byte() -> None:
+    """The TFMessage written with artveh_sim.bag.cdr is the message rosbags serialises (odd
+    frame-name lengths move the alignment); the odometry and articulation read back exactly."""
+    ts = jazzy_typestore()
+    t = ts.types
+    rng = random.Random(7)
+    for names in (("map", "front_body"), ("m", "ab"), ("long_parent_name_x", "c"), ("", "")):
+        frames = tuple(Frame.planar(names[0] + "_" * k, names[1] * (k + 1), rng.uniform(-50, 50),
+                                    rng.uniform(-50, 50), rng.uniform(-4, 4)) for k in range(3))
+        stamp = rng.randrange(0, 10**12)
+        time = t["builtin_interfaces/msg/Time"](sec=stamp // 10**9, nanosec=stamp % 10**9)
+        ref = t[TF_TYPE](transforms=[t["geometry_msgs/msg/TransformStamped"](
+            header=t["std_msgs/msg/Header"](stamp=time, frame_id=f.parent), child_frame_id=f.child,
+            transform=t["geometry_msgs/msg/Transform"](
+                translation=t["geometry_msgs/msg/Vector3"](x=f.x, y=f.y, z=f.z),
+                rotation=t["geometry_msgs/msg/Quaternion"](x=f.qx, y=f.qy, z=f.qz, w=f.qw))) for f in frames])
+        assert tf_message_cdr(frames, stamp) == bytes(ts.serialize_cdr(ref, TF_TYPE))
+    d = TfDeriver(P)
+    x, y, yaw, gamma = 3.25, -1.5, 0.7, -0.31
+    assert d.odometry(_odom_cdr(5_000_000_001, x, y, yaw)) is None
+    stamp, cdr = d.joint_states(_joint_cdr(5_000_000_001, gamma))
+    assert stamp == 5_000_000_001
+    frames = _frames_of(cdr)
+    front = frames[(MAP_FRAME, FRONT_FRAME)]
+    assert (front.x, front.y, front.qz, front.qw) == (x, y, math.sin(yaw / 2), math.cos(yaw / 2))
+    _assert_rear_pose(frames, x, y, yaw, gamma)
+    assert d.odometry(b"\x00\x01\x00\x00\x01") is None and d.joint_states(b"junk") is None
+
+
 @pytest.mark.graph
 @pytest.mark.slow
 def test_tf_in_a_bag_is_the_rear_body_pose_of_the_same_tick(tmp_path: Path) -> None:

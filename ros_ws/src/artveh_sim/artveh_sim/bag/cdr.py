@@ -1,16 +1,23 @@
-"""What the bag layer reads from CDR bytes without deserialising: the leading stamp.
+"""What the bag layer reads from CDR bytes without deserialising: the leading stamp, and
+the few fields ``/tf`` is derived from.
 
 The recorder logs a stamped message at its header stamp, read here straight from the
 serialised bytes (rclpy hands it raw CDR); the plant's lockstep gates read it the same way.
+:class:`CdrReader` walks plain CDR (XCDR1, either byte order: 4-byte encapsulation, then
+fields aligned to their size from the end of it) and :class:`CdrWriter` writes it
+little-endian, for the recorder's and the live view's ``/tf`` (:mod:`.tf`): reading the pose
+of an odometry and writing a TFMessage with :mod:`struct` costs a fraction of a full
+deserialise and serialise per tick (tests compare both, byte for byte, with rosbags').
 """
 
 from __future__ import annotations
 
 import struct
+from typing import Any
 
 from artveh_model.stamps import NS_PER_S
 
-__all__ = ["STAMPED_TYPES", "cdr_leading_stamp_ns"]
+__all__ = ["STAMPED_TYPES", "CdrError", "CdrReader", "CdrWriter", "cdr_leading_stamp_ns"]
 
 #: Types whose CDR payload starts with a ``builtin_interfaces/Time`` (a std_msgs/Header
 #: first, or rosgraph_msgs/Clock): :func:`cdr_leading_stamp_ns` reads their stamp, and the
@@ -59,3 +66,77 @@ def cdr_leading_stamp_ns(data: bytes | memoryview) -> int | None:
     else:
         return None
     return int(sec) * NS_PER_S + int(nsec)
+
+
+class CdrError(ValueError):
+    """Bytes that are not the plain CDR expected (too short, unknown encapsulation)."""
+
+
+class CdrReader:
+    """Sequential reads from one serialised message (plain CDR, either byte order).
+
+    Raises:
+        CdrError: unknown encapsulation, or a read past the end.
+    """
+
+    def __init__(self, data: bytes | memoryview) -> None:
+        self.data = bytes(data)
+        if len(self.data) < 4 or self.data[1] not in (0x00, 0x01):
+            raise CdrError("not plain CDR (encapsulation)")
+        self.order = "<" if self.data[1] == 0x01 else ">"
+        self.pos = 4
+
+    def _take(self, fmt: str, size: int, align: int) -> tuple[Any, ...]:
+        self.pos += (-(self.pos - 4)) % align
+        end = self.pos + size
+        if end > len(self.data):
+            raise CdrError("message too short")
+        values = struct.unpack_from(self.order + fmt, self.data, self.pos)
+        self.pos = end
+        return values
+
+    def uint32(self) -> int:
+        return int(self._take("I", 4, 4)[0])
+
+    def stamp_ns(self) -> int:
+        sec, nsec = self._take("iI", 8, 4)
+        return int(sec) * NS_PER_S + int(nsec)
+
+    def string(self) -> str:
+        n = self.uint32()
+        if n == 0 or self.pos + n > len(self.data):
+            raise CdrError("bad string")
+        text = self.data[self.pos: self.pos + n - 1].decode("utf-8", errors="replace")
+        self.pos += n
+        return text
+
+    def doubles(self, n: int) -> tuple[float, ...]:
+        return self._take(f"{n}d", 8 * n, 8) if n else ()
+
+
+class CdrWriter:
+    """Sequential writes of one message as little-endian plain CDR; :meth:`bytes` is the result."""
+
+    def __init__(self) -> None:
+        self._buf = bytearray(b"\x00\x01\x00\x00")
+
+    def _put(self, fmt: str, align: int, *values: Any) -> None:
+        self._buf += bytes((-(len(self._buf) - 4)) % align)
+        self._buf += struct.pack("<" + fmt, *values)
+
+    def uint32(self, value: int) -> None:
+        self._put("I", 4, value)
+
+    def stamp_ns(self, stamp: int) -> None:
+        self._put("iI", 4, stamp // NS_PER_S, stamp % NS_PER_S)
+
+    def string(self, text: str) -> None:
+        raw = text.encode()
+        self.uint32(len(raw) + 1)
+        self._buf += raw + b"\x00"
+
+    def doubles(self, *values: float) -> None:
+        self._put(f"{len(values)}d", 8, *values)
+
+    def bytes(self) -> bytes:
+        return bytes(self._buf)

@@ -22,21 +22,20 @@ Frames (REP 105 names where they apply)::
 No node publishes tf2_msgs over ROS: the pinned ROS 2 wheels have no tf2_msgs type support.
 The recorder writes these messages into every bag (``/tf`` per tick, ``/tf_static`` once)
 and the live view (``artveh_bringup.viz_bridge``) serves them, both through
-:class:`TfDeriver`, serialised with the rosbags Jazzy typestore the bag layer uses (so the
-channel's embedded definition is Jazzy's ``tf2_msgs/msg/TFMessage``).
+:class:`TfDeriver`, which reads the odometry and articulation and writes the TFMessage
+with :mod:`.cdr` (struct, the bytes rosbags' Jazzy typestore gives; the channel's embedded
+definition is Jazzy's ``tf2_msgs/msg/TFMessage``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
 
 from artveh_model.messages import JOINT_NAME
 from artveh_model.params import VehicleParams
-from artveh_model.stamps import NS_PER_S
 
-from .typestore import jazzy_typestore
+from .cdr import CdrError, CdrReader, CdrWriter
 
 __all__ = [
     "FRONT_FRAME",
@@ -62,8 +61,6 @@ FRONT_FRAME = "front_body"
 REAR_FRAME = "rear_body"
 JOINT_FRAME = "articulation_joint"
 
-_ODOM = "nav_msgs/msg/Odometry"
-_JOINT = "sensor_msgs/msg/JointState"
 #: Ticks kept waiting for their partner message (odometry or articulation) before dropped.
 _PENDING = 64
 
@@ -120,25 +117,16 @@ def static_transforms(p: VehicleParams) -> tuple[Frame, ...]:
 
 
 def tf_message_cdr(frames: tuple[Frame, ...], stamp_ns: int) -> bytes:
-    """A ``tf2_msgs/msg/TFMessage`` of ``frames``, all stamped ``stamp_ns`` [ns], as CDR bytes."""
-    ts = jazzy_typestore()
-    types = ts.types
-    time = types["builtin_interfaces/msg/Time"](sec=stamp_ns // NS_PER_S, nanosec=stamp_ns % NS_PER_S)
-    header = types["std_msgs/msg/Header"]
-    stamped = types["geometry_msgs/msg/TransformStamped"]
-    transform = types["geometry_msgs/msg/Transform"]
-    vector = types["geometry_msgs/msg/Vector3"]
-    quat = types["geometry_msgs/msg/Quaternion"]
-    msg = types[TF_TYPE](transforms=[
-        stamped(header=header(stamp=time, frame_id=f.parent), child_frame_id=f.child,
-                transform=transform(translation=vector(x=f.x, y=f.y, z=f.z),
-                                    rotation=quat(x=f.qx, y=f.qy, z=f.qz, w=f.qw)))
-        for f in frames])
-    return bytes(ts.serialize_cdr(msg, TF_TYPE))
-
-
-def _stamp_ns(header: Any) -> int:
-    return int(header.stamp.sec) * NS_PER_S + int(header.stamp.nanosec)
+    """A ``tf2_msgs/msg/TFMessage`` of ``frames``, all stamped ``stamp_ns`` [ns], as CDR bytes
+    (little endian; the bytes rosbags' serialiser gives, written field by field)."""
+    w = CdrWriter()
+    w.uint32(len(frames))
+    for f in frames:
+        w.stamp_ns(stamp_ns)
+        w.string(f.parent)
+        w.string(f.child)
+        w.doubles(f.x, f.y, f.z, f.qx, f.qy, f.qz, f.qw)
+    return w.bytes()
 
 
 class TfDeriver:
@@ -166,12 +154,11 @@ class TfDeriver:
     def odometry(self, data: bytes | memoryview) -> tuple[int, bytes] | None:
         """One ``nav_msgs/msg/Odometry`` (CDR). Returns ``(stamp [ns], /tf CDR)`` or None."""
         try:
-            msg: Any = jazzy_typestore().deserialize_cdr(bytes(data), _ODOM)
-            p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            frame = Frame(msg.header.frame_id or MAP_FRAME, msg.child_frame_id or FRONT_FRAME,
-                          float(p.x), float(p.y), float(p.z), float(q.x), float(q.y), float(q.z), float(q.w))
-            stamp = _stamp_ns(msg.header)
-        except Exception:  # noqa: BLE001 - a malformed message gives no frame
+            r = CdrReader(data)
+            stamp = r.stamp_ns()
+            parent, child = r.string(), r.string()
+            frame = Frame(parent or MAP_FRAME, child or FRONT_FRAME, *r.doubles(7))
+        except CdrError:  # a malformed message gives no frame
             return None
         if not all(math.isfinite(v) for v in (frame.x, frame.y, frame.z, frame.qx, frame.qy, frame.qz, frame.qw)):
             return None
@@ -183,10 +170,13 @@ class TfDeriver:
     def joint_states(self, data: bytes | memoryview) -> tuple[int, bytes] | None:
         """One ``sensor_msgs/msg/JointState`` (CDR). Returns ``(stamp [ns], /tf CDR)`` or None."""
         try:
-            msg: Any = jazzy_typestore().deserialize_cdr(bytes(data), _JOINT)
-            gamma = float(msg.position[list(msg.name).index(JOINT_NAME)])
-            stamp = _stamp_ns(msg.header)
-        except Exception:  # noqa: BLE001 - no articulation joint, no frame
+            r = CdrReader(data)
+            stamp = r.stamp_ns()
+            r.string()  # frame_id
+            names = [r.string() for _ in range(r.uint32())]
+            position = r.doubles(r.uint32())
+            gamma = float(position[names.index(JOINT_NAME)])
+        except (ValueError, IndexError):  # not CDR (CdrError), or no articulation joint: no frame
             return None
         if not math.isfinite(gamma) or stamp in self._done:
             return None
