@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 from matplotlib.patches import Polygon as MplPolygon
@@ -19,6 +18,7 @@ from matplotlib.ticker import MaxNLocator
 from numpy.typing import NDArray
 
 from artveh_model.stamps import NS_PER_S
+from artveh_sim.analysis.figures import new_figure
 
 from .criteria import THESIS_PER_RANGE, TRACK_ED_RMS_M
 from .navigation import SweepPoint
@@ -42,12 +42,6 @@ _SLIP_COLORS = {0.0: "black", 5.0: "tab:blue", 10.0: "tab:green", 20.0: "tab:red
 _PAIR_COLORS = {"switching": "tab:blue", "single": "tab:red"}
 
 
-def _figure(w: float, h: float) -> Figure:
-    fig = Figure(figsize=(w, h), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def save_png(fig: Figure, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format="png")
@@ -62,7 +56,7 @@ def fig_slip_paths(curve: str, runs: Mapping[float, Any]) -> Figure:
     """Paper A Figs 4-5: both bodies' paths at each slip angle (front solid, rear dashed)."""
     from artveh_sim.analysis.figures import finish_map
 
-    fig = _figure(8, 7.5)
+    fig = new_figure(8, 7.5)
     ax = fig.add_subplot()
     for deg in sorted(runs):
         r = runs[deg]
@@ -80,7 +74,7 @@ def fig_slip_paths(curve: str, runs: Mapping[float, Any]) -> Figure:
 
 def fig_slip_rmse(curve: str, series: Mapping[float, dict[str, NDArray[np.float64]]]) -> Figure:
     """Paper A Figs 6-7: running RMSE of X and Y against the no-slip run, both bodies."""
-    fig = _figure(9, 7)
+    fig = new_figure(9, 7)
     axs = fig.subplots(2, 1, sharex=True)
     for ax, body, sym in ((axs[0], "front", "f"), (axs[1], "rear", "r")):
         for deg in sorted(series):
@@ -100,7 +94,7 @@ def fig_slip_rmse(curve: str, series: Mapping[float, dict[str, NDArray[np.float6
 def fig_per_surfaces(data: PerSurfaces, fig_no: int, vary: str) -> Figure:
     """Paper A Figs 8-9: PER over (Lf, Lr), eq 20 (top) and eq 21 as printed (bottom)."""
     k = len(data.params)
-    fig = _figure(3.3 * k + 1.2, 6.8)
+    fig = new_figure(3.3 * k + 1.2, 6.8)
     axs = fig.subplots(2, k, sharex=True, sharey=True, squeeze=False)
     L = data.lengths
     rows = [("eq 20: 1 - theta_s'/theta'", data.per), ("eq 21 as printed: 1 - theta'/theta_s'", data.eq21)]
@@ -132,7 +126,7 @@ def fig_per_surfaces(data: PerSurfaces, fig_no: int, vary: str) -> Figure:
 
 def fig_per_curves(data: PerCurves) -> Figure:
     """Paper A Fig 10: PER over gamma per slip angle, eq 20 (left) and eq 21 as printed (right)."""
-    fig = _figure(11, 4.8)
+    fig = new_figure(11, 4.8)
     axs = fig.subplots(1, 2, sharey=True)
     lo, hi = THESIS_PER_RANGE["fig10"]
     for ax, title, arr in ((axs[0], "eq 20: 1 - theta_s'/theta'", data.per),
@@ -166,7 +160,7 @@ def fig_tracking_paths(paper: str, recs: Sequence[RunRecord]) -> Figure:
     """Papers B/C Fig 5: reference and both bodies' paths, switching vs single."""
     from artveh_sim.analysis.figures import finish_map
 
-    fig = _figure(8, 8)
+    fig = new_figure(8, 8)
     ax = fig.add_subplot()
     sc = recs[0].run.scenario
     if sc is not None and sc.reference is not None:
@@ -196,7 +190,7 @@ def _errors_of(rec: RunRecord) -> tuple[NDArray[np.float64], NDArray[np.float64]
 
 def fig_tracking_errors(paper: str, recs: Sequence[RunRecord]) -> Figure:
     """Papers B/C Fig 6: e_d, e_h (odometry vs reference) and e_c (converter) over time."""
-    fig = _figure(10, 8)
+    fig = new_figure(10, 8)
     axs = fig.subplots(3, 1, sharex=True)
     for i, rec in _draw_order(recs):
         c = _pair_color(rec, i)
@@ -229,7 +223,7 @@ def fig_tracking_signals(paper: str, recs: Sequence[RunRecord]) -> Figure:
     """Papers B/C Fig 7: speed, slip, active controller, gamma_dot and gamma over time, one
     column per run (switching first), rows sharing their y axis."""
     n = len(recs)
-    fig = _figure(6.0 * n + 1.0, 11)
+    fig = new_figure(6.0 * n + 1.0, 11)
     axs = fig.subplots(5, n, sharex=True, sharey="row", squeeze=False)
     labels = ["v [m/s]", "slip [rad]", "active MPC", "gamma_dot [rad/s]", "gamma [rad]"]
     for i, rec in enumerate(recs):
@@ -286,7 +280,7 @@ def fig_arena(title: str, recs: Sequence[RunRecord], legend_extra: Callable[[Run
     from artveh_sim.analysis.figures import finish_map
     from artveh_sim.analysis.metrics import clearances
 
-    fig = _figure(9, 9)
+    fig = new_figure(9, 9)
     ax = fig.add_subplot()
     sc0 = recs[0].run.scenario
     for j, g in enumerate(sc0.obstacle_geometries() if sc0 is not None else []):
@@ -325,7 +319,7 @@ def fig_arena(title: str, recs: Sequence[RunRecord], legend_extra: Callable[[Run
 def fig_sweep_bars(points: Sequence[SweepPoint]) -> Figure:
     """Paper D Fig 10 numbers: path length and total turning against d_min."""
     pts = sorted(points)
-    fig = _figure(9, 3.8)
+    fig = new_figure(9, 3.8)
     a1, a2 = fig.subplots(1, 2)
     d = [p[0] for p in pts]
     a1.plot(d, [np.nan if p[1] is None else p[1] for p in pts], "o-", color="tab:blue")

@@ -106,7 +106,7 @@ def verdict_rear_speed(recs: Sequence[RunRecord]) -> Verdict:
 
 def fig_rear_speed(recs: Sequence[RunRecord]) -> Any:
     """Front speed, measured rear speed and eq 12 over time, one panel per no-slip run."""
-    from .figures import _figure
+    from artveh_sim.analysis.figures import new_figure
 
     usable: list[tuple[RunRecord, dict[str, NDArray[np.float64]]]] = []
     for r in recs:
@@ -115,7 +115,7 @@ def fig_rear_speed(recs: Sequence[RunRecord]) -> Any:
             usable.append((r, s))
     if not usable:
         raise ValueError("no usable no-slip run")
-    fig = _figure(8.0, 2.6 * len(usable))
+    fig = new_figure(8.0, 2.6 * len(usable))
     for k, (r, s) in enumerate(usable):
         ax = fig.add_subplot(len(usable), 1, k + 1)
         ax.plot(s["t"], s["vf"], color="0.6", lw=1.0, label="v_f (front)")

@@ -315,9 +315,9 @@ def format_estimation(m: EstimationMetrics) -> str:
 
 def write_estimation_figure(d: EstimationData, path: str | os.PathLike[str], title: str = "") -> Path:
     """Slip truth and estimate with the 2-sigma band, their errors, and the position std over time (PNG)."""
-    from .figures import _figure, save
+    from .figures import new_figure, save
 
-    fig = _figure(9.0, 8.0)
+    fig = new_figure(9.0, 8.0)
     axs = fig.subplots(3, 1, sharex=True)
     for ax, true, est, sd, name in ((axs[0], d.beta, d.beta_hat, d.sigma_beta, "beta"),
                                     (axs[1], d.alpha, d.alpha_hat, d.sigma_alpha, "alpha")):

@@ -34,6 +34,7 @@ from .metrics import tracking_errors
 from .run_data import RunData
 
 __all__ = [
+    "new_figure",
     "fig_articulation",
     "fig_navigation",
     "fig_overlay_paths",
@@ -52,7 +53,8 @@ _REAR = "tab:orange"
 _OBST = "0.55"
 
 
-def _figure(w: float = 8.0, h: float = 6.0) -> Figure:
+def new_figure(w: float = 8.0, h: float = 6.0) -> Figure:
+    """A figure of ``w`` x ``h`` inches (110 dpi, constrained layout) on the Agg canvas: no GUI, no pyplot state."""
     fig = Figure(figsize=(w, h), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
@@ -152,7 +154,7 @@ def _title(run: RunData, what: str) -> str:
 
 def fig_paths(run: RunData, footprints: int = 12) -> Figure:
     """Both bodies' paths with the obstacles, the reference and footprints at intervals."""
-    fig = _figure(8, 7)
+    fig = new_figure(8, 7)
     ax = fig.add_subplot()
     _draw_obstacles(ax, run)
     _draw_reference(ax, run)
@@ -172,7 +174,7 @@ def fig_paths(run: RunData, footprints: int = 12) -> Figure:
 
 def fig_articulation(run: RunData) -> Figure:
     """gamma, gamma_dot (measured, commanded) and slip beta, alpha over time."""
-    fig = _figure(9, 7)
+    fig = new_figure(9, 7)
     ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
     j = run.joints
     if len(j):
@@ -194,7 +196,7 @@ def fig_articulation(run: RunData) -> Figure:
 
 def fig_tracking(run: RunData) -> Figure:
     """Tracking errors e_d, e_h over time (odometry vs reference; converter dashed)."""
-    fig = _figure(9, 6)
+    fig = new_figure(9, 6)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     te = tracking_errors(run)
     if te is not None:
@@ -211,7 +213,7 @@ def fig_tracking(run: RunData) -> Figure:
 
 def fig_paper_c(run: RunData) -> Figure:
     """Speed, slip, active MPC, gamma and gamma_dot over time (as Paper C Figs 5-7)."""
-    fig = _figure(9, 10)
+    fig = new_figure(9, 10)
     axs = fig.subplots(5, 1, sharex=True)
     if len(run.odom):
         axs[0].plot(run.odom.t, run.odom.v, color="k")
@@ -233,7 +235,7 @@ def fig_paper_c(run: RunData) -> Figure:
 
 def fig_navigation(run: RunData, max_points: int = 20000) -> Figure:
     """Navigation: path, obstacles, sensed points, safety circle, start and goal (Paper D)."""
-    fig = _figure(8, 8)
+    fig = new_figure(8, 8)
     ax = fig.add_subplot()
     _draw_obstacles(ax, run)
     pts = run.scans.all_points()
@@ -276,7 +278,7 @@ def _label(run: RunData) -> str:
 
 def fig_overlay_paths(runs: Sequence[RunData]) -> Figure:
     """P1 paths of several runs on one map (obstacles and reference of the first run)."""
-    fig = _figure(8, 7)
+    fig = new_figure(8, 7)
     ax = fig.add_subplot()
     if runs:
         _draw_obstacles(ax, runs[0])
@@ -291,7 +293,7 @@ def fig_overlay_paths(runs: Sequence[RunData]) -> Figure:
 def fig_overlay_series(runs: Sequence[RunData]) -> Figure:
     """gamma of several runs over time, and e_d when a run has a reference."""
     with_ref = [r for r in runs if tracking_errors(r) is not None]
-    fig = _figure(9, 7 if with_ref else 4)
+    fig = new_figure(9, 7 if with_ref else 4)
     axs = fig.subplots(2 if with_ref else 1, 1, sharex=True, squeeze=False)[:, 0]
     for r in runs:
         if len(r.joints):
