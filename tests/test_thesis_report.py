@@ -432,3 +432,51 @@ def test_reproduce_one_short_scenario(tmp_path):
     assert data["runs"]["paper_a_spiral_slip5"]["metrics"]["duration_s"] == pytest.approx(100.0)
     # no no-slip twin was run: the RMSE verdict cannot be judged, and says so
     assert any(v["agree"] is None and "spiral RMSE" in v["sentence"] for v in data["verdicts"])
+
+
+# ============================================================================ Paper D Figs 2 and 6
+
+
+def test_fig2_readings_against_closed_forms():
+    """Both readings drive 11 m (V = 1 m/s for 11 s); the angle reading is straight for 5 s, the
+    rate reading turns on a circle of the held -10 deg (theta' = v sin(gamma) / (l1 cos(gamma) + l2))."""
+    from artveh_bringup.report.paper_d_demos import fig2_readings, verdict_fig2
+
+    angle, rate = fig2_readings()
+    for r in (angle, rate):
+        step = np.hypot(*np.diff(r.states[:, :2], axis=0).T)
+        assert step.sum() == pytest.approx(11.0, rel=1e-6)
+    k5 = int(np.searchsorted(angle.t, 5.0 - 1e-9))
+    assert angle.states[k5, :3] == pytest.approx([5.0, 0.0, 0.0], abs=1e-9)
+    assert math.degrees(angle.states[-1, 3]) == pytest.approx(3.5, abs=1e-9)
+    g = math.radians(-10.0)
+    assert rate.states[k5, 2] == pytest.approx(5.0 * math.sin(g) / (0.6 * math.cos(g) + 0.6), rel=1e-9)
+    assert math.degrees(rate.states[-1, 3]) == pytest.approx(-10.0 + 3.5 * 6.0, abs=1e-6)
+    v = verdict_fig2([angle, rate])
+    assert v.agree is False and all(d > 5.0 for d in v.numbers["end_distance_m"].values())
+
+
+def test_fig6_eq9_rows_keep_the_ends_and_never_lengthen():
+    """Eq 9 windows pass through the first and last waypoint and lie inside the waypoints'
+    convex hull, so no curve is longer than the polyline; collinear waypoints give the
+    polyline itself (no kink)."""
+    from scipy.spatial import Delaunay
+
+    from artveh_bringup.report.paper_d_demos import fig6_rows, verdict_fig6
+
+    w = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.2], [2.6, 1.0], [2.8, 2.0], [2.8, 3.0]])
+    poly = float(np.hypot(*np.diff(w, axis=0).T).sum())
+    hull = Delaunay(w)
+    rows = fig6_rows(w)
+    assert [r.n for r in rows] == [3, 4, 6]
+    for r in rows:
+        assert r.points[0] == pytest.approx(w[0]) and r.points[-1] == pytest.approx(w[-1])
+        assert r.length <= poly + 1e-9
+        assert (hull.find_simplex(r.points, tol=1e-9) >= 0).all()
+    line = np.column_stack([np.linspace(0.0, 5.0, 6), np.zeros(6)])
+    for r in fig6_rows(line):
+        assert r.length == pytest.approx(5.0) and r.max_kink == pytest.approx(0.0, abs=1e-12)
+    assert verdict_fig6(None, "").agree is None
+    v = verdict_fig6(rows, "a test")
+    assert v.agree == (rows[0].length > rows[1].length > rows[2].length
+                       and rows[0].max_kink > rows[1].max_kink > rows[2].max_kink)

@@ -61,12 +61,7 @@ def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
             w.doc.table(*metrics_table(arena.sweep, NAV_ROWS))
             w.add_verdicts([verdict_navigation(f"{label}, d_min sweep runs", arena.sweep),
                             verdict_dmin_sweep(pts)])
-    w.doc.p("Not reproduced as a run: Paper D Fig 6, a geometric illustration of Bezier smoothing with 3, 4 "
-            "and 6 control points (the planner's smoothing is unit-tested in artveh_planner; its waypoints are "
-            "not given). Nor Fig 2, the open-loop demonstration: its caption (start [0 0 0 -10 deg], V = 1 m/s, "
-            "gamma = 0 deg for 5 s then 3.5 deg for 6 s, 'to reach the goal point at [20 2]') cannot be built as "
-            "written: 11 s at 1 m/s cover 11 m, not the 20 m to the goal, and whether 3.5 deg is an angle or a "
-            "rate per second is lost in the text.", "note")
+    _write_demos(w, ok)
     if not sweep_points:
         w.add_verdicts([Verdict("D", "Fig 10 d_min sweep", "a large d_min makes the path oscillate", "-",
                                 None, "No d_min sweep (same arena, start and goal, different d_min) was "
@@ -92,6 +87,32 @@ def write_paper_d(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
         for v, r in zip(checks, beyond):
             v.fidelity = fidelity_label([r])
         w.add_verdicts(checks)
+
+
+def _write_demos(w: ReportWriter, ok: Sequence[RunRecord]) -> None:
+    """Figs 2 and 6: the open-loop demonstration on the model, eq 9 with 3, 4, 6 control points."""
+    from .paper_d_demos import fig2_readings, fig6_rows, fig6_waypoints, fig_fig2, fig_fig6, verdict_fig2, verdict_fig6
+
+    w.doc.h(4, "Fig 2: the open-loop demonstration, as printed")
+    readings = fig2_readings()
+    w.safe_figure(lambda: fig_fig2(readings), "paper_d_fig2",
+                  "Paper D Fig 2 run on the model (no slip, l1 = l2 = 0.6 m) under both readings of its caption: "
+                  "gamma as the angle (0 deg for 5 s, then 3.5 deg) and as the rate (gamma(0) = -10 deg held 5 s, "
+                  "then 3.5 deg/s for 6 s); the star is the caption's goal (20, 2); equal axes in metres.")
+    w.add_verdicts([verdict_fig2(readings)])
+    w.doc.h(4, "Fig 6: eq 9 smoothing with 3, 4 and 6 control points")
+    plans = ((r.name, fig6_waypoints(r)) for r in ok if r.name.startswith("paper_d_fig7"))
+    name, plan = next(((n, p) for n, p in plans if p is not None), ("", None))
+    rows = fig6_rows(plan[0]) if plan is not None else None
+    source = ""
+    if plan is not None and rows is not None:
+        waypoints, t = plan
+        source = f"the plan at t = {t:.1f} s of {name}"
+        w.safe_figure(lambda: fig_fig6(waypoints, rows), "paper_d_fig6",
+                      f"Paper D Fig 6 on the planner's own waypoints ({source}: the scan with the most returns): "
+                      "the first six waypoints (black) and eq 9 as written with 3, 4 and 6 control points per "
+                      "window (6: one curve); lengths in the legend; equal axes in metres.")
+    w.add_verdicts([verdict_fig6(rows, source)])
 
 
 def write_paper_d_variants(w: ReportWriter, recs: Sequence[RunRecord]) -> None:
