@@ -17,8 +17,11 @@ wait-set loop and rclpy's SingleThreadedExecutor, :mod:`artveh_ros.spin`) altern
 A/B/A/B, and prints per graph and loop the median real-time factor and CPU per tick and
 their ratio, so that the comparison shares the machine's load. ``--graphs`` picks graphs by
 key (``open``, ``path``, ``nav``). ``--viz both`` alternates each run without and with the
-live view (``run_scenario --viz`` with a Foxglove client subscribed to every channel,
-:mod:`artveh_bringup.live_view_client`) and prints the ratio (issue 17: at most 10% slower).
+live view (``run_scenario --viz`` with a Foxglove client, :mod:`artveh_bringup.live_view_client`)
+and prints the ratio (issue 17: at most 10% slower). ``--viz-watch`` says what the client
+subscribes to: ``all`` channels (default), the ``layout``'s topics (what Foxglove with the
+shipped layout shows, ``artveh_bringup.foxglove_layout.TOPICS_USED``, plus ``/tf``), or
+``none`` (connected, watching nothing).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
@@ -26,7 +29,7 @@ following (Paper C circle: + planner in reference mode, converter, switching MPC
 compare figures of one sitting (``--repeat`` runs each graph several times back to back).
 
     scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
-                           [--viz off|on|both] [--out DIR]
+                           [--viz off|on|both] [--viz-watch all|layout|none] [--out DIR]
 """
 from __future__ import annotations
 
@@ -38,6 +41,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -69,22 +73,31 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _watch(port: int, proc: subprocess.Popen) -> int:
-    """Subscribe a Foxglove client to every channel of the live view until the run ends; messages received."""
+def _watch(port: int, proc: subprocess.Popen, watch: str) -> tuple[int, float]:
+    """Subscribe a Foxglove client to the channels ``watch`` names (all, layout, none) until the
+    run ends; messages received, and the client's CPU seconds from its subscription on (its
+    connection attempts while the graph starts are left out)."""
+    from artveh_bringup.foxglove_layout import TOPICS_USED
     from artveh_bringup.live_view_client import FoxgloveClient
 
     client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=120.0)
     try:
         client.read_until(lambda r: bool(r.channels), 60.0)
-        client.subscribe(*client.received.topic_ids())
-        while proc.poll() is None:
+        served = client.received.topic_ids()
+        chosen = {"all": list(served), "layout": [t for t in (*TOPICS_USED, "/tf", "/tf_static") if t in served],
+                  "none": []}[watch]
+        cpu0 = time.process_time()  # the client runs in this process
+        if chosen:
+            client.subscribe(*chosen)
+        while proc.poll() is None and not client.closed:  # closed: the run has ended
             client.read(0.5)
-        return sum(len(v) for v in client.received.messages.values())
+        return sum(len(v) for v in client.received.messages.values()), time.process_time() - cpu0
     finally:
         client.close()
 
 
-def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False) -> dict:
+def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
+         watch: str = "all") -> dict:
     from artveh_bringup.executables import executable_command
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
@@ -95,7 +108,7 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     load0 = os.getloadavg()[0]
     child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              stdin=subprocess.DEVNULL, env=env)
-    seen = _watch(port, child) if viz else 0
+    seen, client_cpu = _watch(port, child, watch) if viz else (0, 0.0)
     _, stderr = child.communicate()
     proc = subprocess.CompletedProcess(cmd, child.returncode, "", stderr)
     load1 = os.getloadavg()[0]
@@ -106,8 +119,8 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     cpu = {n: 1e3 * float(c) / ticks for n, c in sorted(s["node_cpu_seconds"].items())}
     spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
-    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz],
-            "viz_messages": seen, "rtf": s["real_time_factor"],
+    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz], "viz_watch": watch,
+            "viz_messages": seen, "client_cpu_ms_per_tick": 1e3 * client_cpu / ticks, "rtf": s["real_time_factor"],
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
             "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
@@ -154,7 +167,9 @@ def main() -> int:
     parser.add_argument("--spin", choices=(*SPINS, "both"), default=None,
                         help="the nodes' spin loop (ARTVEH_SPIN); both: alternate A/B and print ratios")
     parser.add_argument("--viz", choices=(*VIZ, "both"), default="off",
-                        help="with the live view and a client subscribed to all; both: alternate, print ratios")
+                        help="with the live view and a client (--viz-watch); both: alternate, print ratios")
+    parser.add_argument("--viz-watch", choices=("all", "layout", "none"), default="all",
+                        help="what the client subscribes to: every channel, the layout's topics, nothing")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
@@ -174,10 +189,12 @@ def main() -> int:
         scenario = _scenario(name, args.duration, base)
         for k in range(args.repeat):
             for spin, viz in [(s, v) for s in spins for v in vizs]:
-                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz)
+                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz,
+                           args.viz_watch)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
-                shown = f" viz {row['viz']} ({row['viz_messages']} msgs to the client)" if args.viz != "off" else ""
+                shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "
+                         f"{row['client_cpu_ms_per_tick']:.2f} ms)") if args.viz != "off" else ""
                 print(f"{label:15s} {row['spin']:8s}{shown} RTF {row['rtf']:6.1f}x  CPU/tick "
                       f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
                       f"msgs/tick {row['messages_per_tick']:5.1f}  "

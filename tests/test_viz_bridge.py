@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -83,6 +84,42 @@ def test_live_view_serves_ros2msg_channels_and_raw_cdr() -> None:
         assert got["/tf"][0][0] == 200_000_000
         assert len(ts.deserialize_cdr(got["/tf"][0][1], TF_TYPE).transforms) == 2
         client.close()
+    finally:
+        view.close()
+
+
+def _until(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def test_live_view_wants_only_what_its_clients_watch() -> None:
+    """The bridge subscribes on demand: nothing while no client watches; a /tf client needs
+    odometry, articulation and /clock; a client that disconnects wants nothing any more."""
+    from artveh_bringup.live_view import LiveView
+
+    topics = {"/vehicle/odom": "nav_msgs/msg/Odometry", "/vehicle/joint_states": "sensor_msgs/msg/JointState",
+              "/scan": "sensor_msgs/msg/LaserScan", "/clock": "rosgraph_msgs/msg/Clock"}
+    view = LiveView(topics, VehicleParams(), port=0)
+    try:
+        assert view.wanted() == set()
+        a = FoxgloveClient(view.url, timeout=10)
+        assert a.read_until(lambda r: len(r.channels) == 6, 10)
+        assert view.wanted() == set()  # connected, watching nothing
+        a.subscribe("/tf")
+        assert _until(lambda: view.wanted() == {"/vehicle/odom", "/vehicle/joint_states", "/clock"})
+        b = FoxgloveClient(view.url, timeout=10)
+        assert b.read_until(lambda r: len(r.channels) == 6, 10)
+        b.subscribe("/scan")
+        assert _until(lambda: "/scan" in view.wanted())
+        a.close()
+        assert _until(lambda: view.wanted() == {"/scan", "/clock"})
+        b.close()
+        assert _until(lambda: view.wanted() == set())
     finally:
         view.close()
 

@@ -18,8 +18,13 @@ subscriptions, on the official ``foxglove-sdk`` server (protocol ``foxglove.webs
   the last message is logged again after a client subscribes (:meth:`LiveView.poll`), so a
   client that connects after the start still gets the obstacles and the reference.
 
-Nothing is logged on a channel no client subscribes to (the SDK drops it at once), so an
-idle view costs the graph only the extra subscriber of each topic.
+Demand: :meth:`LiveView.wanted` says which ROS topics the clients need now (the channels
+they subscribe to, ``/clock`` for the server time while any is subscribed, the odometry and
+articulation while ``/tf`` or ``/tf_static`` is), from the SDK's subscribe and unsubscribe
+callbacks (a client that disconnects is unsubscribed from all). The ``viz_bridge`` node holds
+a ROS subscription only for those (and for the latched topics, always: one message each),
+so a view nobody watches costs the graph nothing per tick, and a client that shows three
+panels costs what those three topics cost.
 """
 from __future__ import annotations
 
@@ -65,13 +70,18 @@ class _Topic:
 
 
 class _Listener(ServerListener):
-    """Marks a latched channel for re-sending when a client subscribes (called from the SDK's thread)."""
+    """Keeps the clients' subscriptions and marks a latched channel for re-sending when a
+    client subscribes (called from the SDK's thread)."""
 
     def __init__(self, view: LiveView) -> None:
         self._view = view
 
     def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        self._view.subscribed(client.id, channel.topic, True)
         self._view.resend_latched(channel.topic)
+
+    def on_unsubscribe(self, client: Client, channel: ChannelView) -> None:
+        self._view.subscribed(client.id, channel.topic, False)
 
 
 class LiveView:
@@ -98,6 +108,7 @@ class LiveView:
         self.context = Context()
         self._lock = threading.Lock()
         self._due: set[str] = set()
+        self._clients: dict[str, set[int]] = {}  # channel -> ids of the clients subscribed to it
         self._clock_ns = 0
         self._odom_topic, self._joint_topic = odom_topic, joint_topic
         self._tf = TfDeriver(params) if params is not None else None
@@ -130,6 +141,25 @@ class LiveView:
     def topics(self) -> list[str]:
         """Every channel served, in advertisement order."""
         return list(self._topics)
+
+    def subscribed(self, client_id: int, topic: str, on: bool) -> None:
+        """A client subscribed to (``on``) or unsubscribed from a channel (the SDK's listener)."""
+        with self._lock:
+            ids = self._clients.setdefault(topic, set())
+            if on:
+                ids.add(client_id)
+            else:
+                ids.discard(client_id)
+
+    def wanted(self) -> set[str]:
+        """The served ROS topics whose messages some client needs now (see the module docstring)."""
+        with self._lock:
+            watched = {t for t, ids in self._clients.items() if ids and t in self._topics}
+        if watched:
+            watched.add("/clock")
+        if watched & {self._tf_topic, self._tf_static_topic}:
+            watched |= {self._odom_topic, self._joint_topic}
+        return (watched - {self._tf_topic, self._tf_static_topic}) & set(self._topics)
 
     def message(self, topic: str, data: bytes) -> None:
         """One serialised message of a served topic (from the ROS subscription)."""

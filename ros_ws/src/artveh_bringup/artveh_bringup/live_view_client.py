@@ -63,6 +63,12 @@ class FoxgloveClient:
     def subprotocol(self) -> str | None:
         return self.ws.subprotocol
 
+    @property
+    def closed(self) -> bool:
+        """The connection is closed (by the server when the run ended, or by :meth:`close`):
+        :meth:`read` then returns False at once."""
+        return self.ws.state.name == "CLOSED"
+
     def read(self, timeout: float) -> bool:
         """Read one frame (False on timeout or a closed connection)."""
         try:
@@ -94,7 +100,7 @@ class FoxgloveClient:
         deadline = time.monotonic() + timeout
         while not done(self.received):
             left = deadline - time.monotonic()
-            if left <= 0 or not self.read(min(left, 1.0)) and self.ws.state.name == "CLOSED":
+            if left <= 0 or not self.read(min(left, 1.0)) and self.closed:
                 return done(self.received)
         return True
 

@@ -4,10 +4,12 @@
     scripts/run_scenario.py SCENARIO --viz [--viz-port P] [--viz-host H]     (started with the graph)
 
 Then open ``ws://127.0.0.1:8765`` in Foxglove ("Open connection", Foxglove WebSocket) and
-import ``share/artveh_bringup/foxglove/artveh_layout.json``. The node subscribes to every
-recorded topic raw (serialised CDR, never deserialised) and hands the bytes to
-:class:`artveh_bringup.live_view.LiveView`, which serves them with their ``ros2msg``
-schemas, plus ``/tf`` and ``/tf_static`` derived as the recorder derives them.
+import ``share/artveh_bringup/foxglove/artveh_layout.json``. The node advertises a channel
+for every recorded topic, subscribes raw (serialised CDR, never deserialised) to the topics
+some client watches (:meth:`artveh_bringup.live_view.LiveView.wanted`, checked every 0.1 s;
+the latched ones always) and hands the bytes to :class:`artveh_bringup.live_view.LiveView`,
+which serves them with their ``ros2msg`` schemas, plus ``/tf`` and ``/tf_static`` derived as
+the recorder derives them. An unwatched view costs the graph nothing per tick.
 
 Parameters (read-only, read once):
     scenario_file (string, required): the run's scenario (the vehicle's lengths for /tf).
@@ -15,15 +17,25 @@ Parameters (read-only, read once):
         serves the graph to the network: a warning is logged.
     port (integer, default 8765): TCP port (0: any free port; the log line says which).
     topics (string array, default: the recorded topics of :mod:`artveh_sim.bag.topics`).
+    batch_period (double, default 0.02): the node takes what its subscriptions hold at most
+        every this many seconds [s] (0: each message as it comes). Batching is what makes a
+        watched view cheap: one wait serves a tick's messages instead of one each; 20 ms is
+        below what a Foxglove panel redraws.
+    niceness (integer, default 10): added to the process's nice value at start (0..19), so
+        that on a busy machine the control graph, not the view, gets the CPU first: the view
+        is an observer (its queues are KEEP_LAST; a late view drops old messages, never
+        slows a node down).
 
-Subscriptions: RELIABLE, KEEP_LAST depth 50; latched topics (``/world/markers``,
+Subscriptions: KEEP_LAST depth 50, BEST_EFFORT (the view is an observer: it must not make
+the graph's publishers keep or re-send samples for it); latched topics (``/world/markers``,
 ``/planner/path`` in reference mode) are subscribed when their publisher is discovered,
-TRANSIENT_LOCAL when it offers it (as the recorder does). Names are relative, so a namespace
+TRANSIENT_LOCAL and RELIABLE when it offers that (as the recorder does). Names are relative, so a namespace
 remapping moves the bridge with its graph; channels carry the resolved names. Exit 2 with
 one line when the port cannot be bound or a parameter is bad.
 """
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
@@ -41,6 +53,10 @@ from .viz_options import DEFAULT_HOST, DEFAULT_PORT, is_loopback
 __all__ = ["VizBridge", "main"]
 
 DEPTH = 50
+#: Default ``batch_period`` parameter [s].
+DEFAULT_BATCH_S = 0.02
+#: Default ``niceness`` parameter: the view yields the CPU to the control graph.
+DEFAULT_NICENESS = 10
 
 
 class VizBridgeError(ArtvehError):
@@ -56,6 +72,13 @@ class VizBridge(ArtvehNode):
         host = str(declare(self, "host", DEFAULT_HOST, "address to bind (127.0.0.1: this machine only)")).strip()
         port = int(declare(self, "port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server (0: any)"))
         entries = [e for e in declare(self, "topics", list(RECORDED), "topics to serve (names of the table)") if e]
+        batch = float(declare(self, "batch_period", DEFAULT_BATCH_S, "seconds between takes (0: each message)"))
+        if not 0.0 <= batch <= 1.0:
+            raise VizBridgeError(f"batch_period: must be in 0..1 s, got {batch}")
+        self.spin_period = batch or None
+        niceness = int(declare(self, "niceness", DEFAULT_NICENESS, "added to the nice value (0..19): the graph first"))
+        if not 0 <= niceness <= 19:
+            raise VizBridgeError(f"niceness: must be in 0..19, got {niceness}")
         if not scenario_file:
             raise VizBridgeError("scenario_file: required (the vehicle's lengths for /tf)")
         from artveh_model.scenario import load_scenario
@@ -78,37 +101,54 @@ class VizBridge(ArtvehNode):
         if not is_loopback(host):
             self.get_logger().warn(f"serving the graph on {host}:{self.view.port}: reachable beyond this machine "
                                    "(no authentication); use the default 127.0.0.1 unless that is meant")
+        if niceness:
+            os.nice(niceness)
         self._subs: dict[str, Any] = {}
-        self._pending: list[str] = []
-        for name in types:
-            if topic(name).may_be_latched:
-                self._pending.append(name)
-            else:
-                self._subscribe(name, DurabilityPolicy.VOLATILE)
+        self._pending = [name for name in types if topic(name).may_be_latched]
+        self._on_demand = [name for name in types if not topic(name).may_be_latched]
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(0.1, self._on_timer, clock=steady)
         self._on_timer()
         self.get_logger().info(f"live view on {self.view.url} ({len(self.view.topics)} channels)")
 
     def _subscribe(self, name: str, durability: DurabilityPolicy) -> None:
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
-                         reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+        # best effort for the per-tick topics: a reliable reader makes every publisher of the
+        # lockstep chain keep and acknowledge samples for the view; latched ones stay reliable
+        latched = durability == DurabilityPolicy.TRANSIENT_LOCAL
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, durability=durability,
+                         reliability=ReliabilityPolicy.RELIABLE if latched else ReliabilityPolicy.BEST_EFFORT)
         channel, view = self.channel_names[name], self.view
 
         def callback(data: bytes) -> None:
             view.message(channel, data)
+            # the spin loop takes one message per subscription and turn; batched, a turn
+            # must take all that queued since the last one, or the queue falls behind
+            sub = self._subs.get(name)
+            if sub is None:
+                return
+            with sub.handle:
+                while (more := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    view.message(channel, more[0])
 
         self._subs[name] = self.create_subscription(self._classes[name], relative_topic(name), callback, qos,
                                                     raw=True)
 
     def _on_timer(self) -> None:
-        """Subscribe latched topics once their publishers are known; re-send latched data to new clients."""
+        """Subscribe latched topics once their publishers are known, the others while a client
+        watches them; re-send latched data to new clients."""
         for name in list(self._pending):
             durability = self.publishers_durability(self.channel_names[name])
             if durability is None:
                 continue
             self._subscribe(name, durability)
             self._pending.remove(name)
+        wanted = self.view.wanted()
+        for name in self._on_demand:
+            watched, sub = self.channel_names[name] in wanted, self._subs.get(name)
+            if watched and sub is None:
+                self._subscribe(name, DurabilityPolicy.VOLATILE)
+            elif not watched and sub is not None:
+                self.destroy_subscription(self._subs.pop(name))
         self.view.poll()
 
     def destroy_node(self) -> None:

@@ -99,7 +99,15 @@ class ArtvehNode(Node):
     every input. ``rejected`` (and ``last_rejection``) are published in the node's
     diagnostics; a node without diagnostics of its own calls :meth:`rejection_status` to
     publish them on ``<node>/diagnostics`` at every rejection.
+
+    Spinning: :attr:`spin_period` None (the default) takes each message as it comes; an
+    observer that need not answer at once (the live view) sets a period [s], and
+    :func:`run_node` then takes what is ready at most once per period, so one wait serves
+    many messages instead of one (messages wait in their subscription's queue meanwhile).
     """
+
+    #: None, or the shortest wall time between two turns of the spin loop [s].
+    spin_period: float | None = None
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
@@ -377,7 +385,12 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             profiler = cProfile.Profile(time.process_time)  # CPU seconds, not wall
             profiler.enable()
         spin_cpu0 = time.process_time()
-        if stop is None:
+        period = getattr(node, "spin_period", None)
+        if stop is None and period:
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=period)
+                time.sleep(period)
+        elif stop is None:
             executor.spin()
         else:
             while rclpy.ok() and not stop.requested:
