@@ -71,11 +71,12 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
     if sensed:  # the estimator runs whenever there are sensors: every such run records its estimates
         nodes.insert(len(nodes) - 1, NodeSpec("estimator", "artveh_estimation", "estimator", dict(common)))
         if getattr(scenario, "estimation", "truth") == "estimated":
-            # The converter and the MPC read the estimates (same message layouts as the truth).
+            # The planner, the converter and the MPC read the estimates (same message layouts
+            # as the truth); the range sensor emulates the sensor from the true pose.
             for i, n in enumerate(nodes):
-                if n.name in ("converter", "mpc"):
+                if n.name in ("planner", "converter", "mpc"):
                     remaps = dict(_ESTIMATED)
-                    if n.name == "converter":
+                    if n.name != "mpc":  # only the MPC reads the slip
                         del remaps["vehicle/slip"]
                     nodes[i] = replace(n, remaps=remaps)
                     odom_consumers -= 1
@@ -88,7 +89,7 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
     return nodes
 
 
-#: What the converter and the MPC read with ``estimation: estimated``.
+#: What the planner, the converter and the MPC read with ``estimation: estimated``.
 _ESTIMATED = {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states",
               "vehicle/slip": "estimator/slip"}
 _SENSOR_TOPICS = {"pose": "/sensors/pose", "articulation": "/sensors/articulation", "speed": "/sensors/speed",

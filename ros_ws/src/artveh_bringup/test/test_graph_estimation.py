@@ -20,16 +20,18 @@ def _graph(estimation: str | None):
     return {n.name: n for n in graph_for(parse_scenario(data), Path("s.yaml"), Path("out"), False)}
 
 
-def test_estimated_graph_remaps_converter_and_mpc_to_the_estimates():
+def test_estimated_graph_remaps_planner_converter_and_mpc_to_the_estimates():
     g = _graph("estimated")
     assert list(g) == ["recorder", "range_sensor", "planner", "converter", "estimator", "mpc", "plant"]
     assert g["mpc"].remaps == {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states",
                                "vehicle/slip": "estimator/slip"}
-    assert "vehicle/slip" not in g["converter"].remaps and g["converter"].remaps["vehicle/odom"] == "estimator/odom"
+    for name in ("planner", "converter"):
+        assert g[name].remaps == {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states"}
+    assert not g["range_sensor"].remaps and not g["recorder"].remaps
     assert "vehicle/slip:=estimator/slip" in ros_args(g["mpc"])
     plant = g["plant"]
-    # recorder, range sensor and planner still read /vehicle/odom; the estimates are on the command path
-    assert plant.params["min_subscribers"] == 3 and "/estimator/odom" not in plant.params["lockstep_topics"]
+    # only the recorder and the range sensor still read /vehicle/odom; the estimates are on the command path
+    assert plant.params["min_subscribers"] == 2 and "/estimator/odom" not in plant.params["lockstep_topics"]
     assert set(plant.optional_outputs) == {"/sensors/pose", "/sensors/articulation", "/sensors/speed", "/sensors/imu"}
     nodes = list(g.values())
     outs = recorded_outputs(nodes)
