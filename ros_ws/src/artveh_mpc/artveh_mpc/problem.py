@@ -393,15 +393,18 @@ def update_vectors(solver: object, *, q: NDArray[np.float64] | None = None, lo: 
         solver: An ``osqp.OSQP`` or its extension object (what ``OSQP._solver`` holds).
         q, lo, hi: The vectors to change (None: unchanged).
     """
-    if q is not None and not np.all(np.isfinite(q)):
+    # ndarray methods, not the np.all/np.any wrappers: this runs at every tick of every solve
+    if q is not None and not np.isfinite(q).all():
         return False
     if lo is not None:
         lo = np.maximum(lo, -OSQP_INFTY)
+        if np.isnan(lo).any():
+            return False
     if hi is not None:
         hi = np.minimum(hi, OSQP_INFTY)
-    if lo is not None and hi is not None and not np.all(lo <= hi):  # False for NaN too
-        return False
-    if (lo is not None and np.any(np.isnan(lo))) or (hi is not None and np.any(np.isnan(hi))):
+        if np.isnan(hi).any():
+            return False
+    if lo is not None and hi is not None and not (lo <= hi).all():
         return False
     core = getattr(solver, "_solver", solver)
     flag = core.update_data_vec(q=q, l=lo, u=hi)  # type: ignore[attr-defined]
@@ -424,14 +427,17 @@ def solution_problem(s: MpcSettings, u_plan: NDArray[np.float64], x_pred: NDArra
         x0: The augmented initial state of this tick (its first four entries).
         slack: The soft bound's slack.
     """
-    if not (np.all(np.isfinite(u_plan)) and np.all(np.isfinite(x_pred)) and math.isfinite(slack)):
+    # ndarray methods and one explicit closeness test (np.allclose's own cost was most of a
+    # solve's): the same tests, |a - b| <= atol + rtol |b| as np.allclose, NaN failing them
+    if not (np.isfinite(u_plan).all() and np.isfinite(x_pred).all() and math.isfinite(slack)):
         return "non_finite_solution"
     tol = SOLUTION_TOL
-    if s.rate_max is not None and float(np.max(np.abs(u_plan))) > s.rate_max * (1 + tol) + tol:
+    if s.rate_max is not None and float(np.abs(u_plan).max()) > s.rate_max * (1 + tol) + tol:
         return "solution_beyond_rate_bound"
-    if float(np.max(np.abs(x_pred[1:, 3]))) > s.gamma_max + tol * (1 + s.gamma_max):
+    if float(np.abs(x_pred[1:, 3]).max()) > s.gamma_max + tol * (1 + s.gamma_max):
         return "solution_beyond_articulation_bound"
-    if not np.allclose(x_pred[0], x0[:4], rtol=tol, atol=tol):
+    b = x0[:4]
+    if not (np.abs(x_pred[0] - b) <= tol + tol * np.abs(b)).all():
         return "solution_not_of_this_state"
     return None
 
