@@ -93,6 +93,8 @@ class LiveView:
         host: Address to bind (``127.0.0.1`` by default: this machine only).
         port: TCP port (0: any free one; :attr:`port` says which).
         odom_topic, joint_topic: The inputs of the frames.
+        tf_topic, tf_static_topic: The frames' channels.
+        clock_topic: The simulation clock (the server's time).
         name: The server name clients show.
 
     Raises:
@@ -102,7 +104,7 @@ class LiveView:
     def __init__(self, topics: Mapping[str, str], params: VehicleParams | None, *, host: str = DEFAULT_HOST,
                  port: int = DEFAULT_PORT, odom_topic: str = "/vehicle/odom",
                  joint_topic: str = "/vehicle/joint_states", tf_topic: str = TF_TOPIC,
-                 tf_static_topic: str = TF_STATIC_TOPIC, name: str = "artveh") -> None:
+                 tf_static_topic: str = TF_STATIC_TOPIC, clock_topic: str = "/clock", name: str = "artveh") -> None:
         if not 0 <= port <= 65535:
             raise LiveViewError(f"port must be in 0..65535, got {port}")
         self.context = Context()
@@ -110,6 +112,7 @@ class LiveView:
         self._due: set[str] = set()
         self._clients: dict[str, set[int]] = {}  # channel -> ids of the clients subscribed to it
         self._clock_ns = 0
+        self._clock_topic = clock_topic
         self._odom_topic, self._joint_topic = odom_topic, joint_topic
         self._tf = TfDeriver(params) if params is not None else None
         self._tf_topic, self._tf_static_topic = tf_topic, tf_static_topic
@@ -156,7 +159,7 @@ class LiveView:
         with self._lock:
             watched = {t for t, ids in self._clients.items() if ids and t in self._topics}
         if watched:
-            watched.add("/clock")
+            watched.add(self._clock_topic)
         if watched & {self._tf_topic, self._tf_static_topic}:
             watched |= {self._odom_topic, self._joint_topic}
         return (watched - {self._tf_topic, self._tf_static_topic}) & set(self._topics)
@@ -167,7 +170,7 @@ class LiveView:
         if entry is None:
             return
         stamp = cdr_leading_stamp_ns(data) if entry.stamped else None
-        if topic == "/clock" and stamp is not None and stamp > self._clock_ns:
+        if topic == self._clock_topic and stamp is not None and stamp > self._clock_ns:
             self._clock_ns = stamp
             self.server.broadcast_time(stamp)
         log_time = stamp if stamp is not None and stamp >= 0 else self._clock_ns

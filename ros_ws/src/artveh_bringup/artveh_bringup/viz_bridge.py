@@ -29,8 +29,9 @@ Parameters (read-only, read once):
 Subscriptions: KEEP_LAST depth 50, BEST_EFFORT (the view is an observer: it must not make
 the graph's publishers keep or re-send samples for it); latched topics (``/world/markers``,
 ``/planner/path`` in reference mode) are subscribed when their publisher is discovered,
-TRANSIENT_LOCAL and RELIABLE when it offers that (as the recorder does). Names are relative, so a namespace
-remapping moves the bridge with its graph; channels carry the resolved names. Exit 2 with
+TRANSIENT_LOCAL and RELIABLE when it offers that (as the recorder does). Names are relative,
+so a namespace remapping moves the bridge with its graph; channels carry the resolved names
+(the server's time follows the resolved clock topic). Exit 2 with
 one line when the port cannot be bound or a parameter is bad.
 """
 from __future__ import annotations
@@ -97,7 +98,8 @@ class VizBridge(ArtvehNode):
                              odom_topic=self.resolve_topic_name(relative_topic("/vehicle/odom")),
                              joint_topic=self.resolve_topic_name(relative_topic("/vehicle/joint_states")),
                              tf_topic=self.resolve_topic_name(relative_topic(TF_TOPIC)),
-                             tf_static_topic=self.resolve_topic_name(relative_topic(TF_STATIC_TOPIC)))
+                             tf_static_topic=self.resolve_topic_name(relative_topic(TF_STATIC_TOPIC)),
+                             clock_topic=self.resolve_topic_name(relative_topic("/clock")))
         if not is_loopback(host):
             self.get_logger().warn(f"serving the graph on {host}:{self.view.port}: reachable beyond this machine "
                                    "(no authentication); use the default 127.0.0.1 unless that is meant")
