@@ -138,12 +138,7 @@ class VizBridge(ArtvehNode):
     def _on_timer(self) -> None:
         """Subscribe latched topics once their publishers are known, the others while a client
         watches them; re-send latched data to new clients."""
-        for name in list(self._pending):
-            durability = self.publishers_durability(self.channel_names[name])
-            if durability is None:
-                continue
-            self._subscribe(name, durability)
-            self._pending.remove(name)
+        self.subscribe_discovered(self._pending, self.channel_names, self._subscribe)
         wanted = self.view.wanted()
         for name in self._on_demand:
             watched, sub = self.channel_names[name] in wanted, self._subs.get(name)

@@ -29,7 +29,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from types import FrameType
 from typing import Any, TypeVar
 
@@ -178,6 +178,20 @@ class ArtvehNode(Node):
             return None
         latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
         return DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE
+
+    def subscribe_discovered(self, pending: list[str], resolved: Mapping[str, str],
+                             subscribe: Callable[[str, DurabilityPolicy], None]) -> list[str]:
+        """Subscribe each topic of ``pending`` (names as given) whose publishers are now known,
+        with the durability that matches them (:meth:`publishers_durability` of its resolved
+        name); those are removed from ``pending`` and returned."""
+        done = []
+        for name in list(pending):
+            durability = self.publishers_durability(resolved[name])
+            if durability is not None:
+                subscribe(name, durability)
+                pending.remove(name)
+                done.append(name)
+        return done
 
     def create_subscription(self, msg_type: Any, topic: str, callback: Callable[..., Any], qos_profile: Any, *,
                             view: bool | None = None, **kwargs: Any):

@@ -264,13 +264,8 @@ class Recorder(ArtvehNode):
             status = DiagnosticStatus(name="recorder", message="matched publishers per topic",
                                       values=[KeyValue(key=t, value=str(n)) for t, n in sorted(matched.items())])
             self._status_pub.publish(DiagnosticArray(status=[status]))
-        for name in list(self._pending):
-            durability = self.publishers_durability(self.channel_names[name])
-            if durability is None:
-                continue
-            self._subscribe(name, durability)
-            self._pending.remove(name)
-            self.get_logger().debug(f"{name}: subscribed {durability.name.lower()}")
+        for name in self.subscribe_discovered(self._pending, self.channel_names, self._subscribe):
+            self.get_logger().debug(f"{name}: subscribed once its publishers were discovered")
 
     def _on_flush_timer(self) -> None:
         if not self._closed:
