@@ -16,6 +16,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "ros_ws" / "src" / "artveh_sim" / "test"))
 
+from test_thesis_report import _tracking_run  # noqa: E402
+
 import artveh_bringup.report as tr  # noqa: E402
 from artveh_bringup.report.fidelity import (  # noqa: E402
     StudyRow,
@@ -25,31 +27,11 @@ from artveh_bringup.report.fidelity import (  # noqa: E402
     verdict_others_unstable,
 )
 
-from conftest_bag import circle_trajectory, write_run_bag  # noqa: E402
-
 
 def _run(root: Path, name: str, ed_amp: float, controller: str, fidelity: str, n: int = 120) -> Path:
-    """A Paper-B-like circle run whose P1 wanders radially by ed_amp (RMS e_d = ed_amp / sqrt 2)."""
-    R, c = 10.0, (0.0, 10.0)
-    text = (f"name: {name.replace('+', '_')}\nduration: 23.8\nseed: 1\ncontrol_period: 0.2\nsim_step: 0.01\n"
-            "vehicle: {front_length: 0.6, rear_length: 0.8, width: 0.58, max_articulation: 0.785}\n"
-            "initial: {x: 0.0, y: 0.0, heading: 0.0, articulation: 0.0}\nspeed: 1.0\n"
-            "slip: {front: 0.02, rear: 0.02}\n"
-            f"reference: {{type: circle, center: [{c[0]}, {c[1]}], radius: {R}, direction: ccw}}\n"
-            f"fidelity: {fidelity}\ncontroller: {controller}\n")
-    X = circle_trajectory(R, c, 1.0, n, 0.2)
-    off = ed_amp * np.sin(np.arange(n) * 0.2 * 0.7)
-    phi = np.arctan2(X[:, 1] - c[1], X[:, 0] - c[0])
-    X[:, 0] = c[0] + (R - off) * np.cos(phi)
-    X[:, 1] = c[1] + (R - off) * np.sin(phi)
-    d = root / name
-    write_run_bag(d, X, scenario=text, modes=[1] * n, slip=(0.02, 0.02),
-                  error_state=lambda k: (float(off[k]), 0.0, 0.0),
-                  mpc_values=lambda _k: {"solve_time_ms": 1.0, "fallback_level": 0})
-    (d / "summary.json").write_text(json.dumps({"scenario": name, "outcome": "duration", "failure": None,
-                                                "sim_time": (n - 1) * 0.2, "wall_time": 1.0,
-                                                "real_time_factor": 20.0}))
-    return d
+    """A Paper-B-like circle run of that fidelity whose P1 wanders radially by ed_amp (RMS e_d =
+    ed_amp / sqrt 2), in mode 1 throughout."""
+    return _tracking_run(root, name, ed_amp, controller, n=n, fidelity=fidelity, modes=[1] * n)
 
 
 SW = "{type: switching, table: paper_b}"

@@ -171,18 +171,13 @@ def _check(page: dict[str, Any], min_images: int) -> None:
 
 @pytest.mark.slow
 def test_thesis_report_loads_in_chromium(browser: _Browser, tmp_path: Path) -> None:
-    from test_thesis_report import _nav_run, _open_loop_run, _records, _tracking_run
+    from test_thesis_report import _records, write_synthetic_runs
 
     import artveh_bringup.report as tr
 
     root = tmp_path / "runs"
     root.mkdir()
-    for deg in (0, 5, 10, 20):
-        _open_loop_run(root, "scurve", deg)
-    _tracking_run(root, "paper_b_circle_switching", 0.05, "{type: switching, table: paper_b}")
-    _tracking_run(root, "paper_b_circle_single", 1.2, "{type: single, table: paper_b, index: 1}")
-    for dm, bump, wig in ((0.5, 3.0, 0.0), (1.5, 4.0, 0.3), (3.5, 5.5, 0.8)):
-        _nav_run(root, f"paper_d_fig10_dmin{str(dm).replace('.', '_')}", dm, bump, wig)
+    write_synthetic_runs(root)
     report = tr.build_report(_records(root), tmp_path / "report", wall_time_s=1.0, jobs=1)
     n_figures = len(re.findall(r"<img ", report.index_html.read_text()))
     assert n_figures >= 5

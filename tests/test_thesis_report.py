@@ -217,17 +217,20 @@ def _summary(d: Path, name: str, sim_time: float, outcome: str = "duration", fai
                                                 "real_time_factor": sim_time / 2.0}))
 
 
-def _tracking_run(root: Path, name: str, ed_amp: float, controller: str, n: int = 150) -> Path:
-    """A circle run whose P1 wanders radially by ed_amp (so RMS e_d = ed_amp / sqrt(2))."""
+def _tracking_run(root: Path, name: str, ed_amp: float, controller: str, n: int = 150,
+                  fidelity: str | None = None, modes: list[int] | None = None) -> Path:
+    """A circle run whose P1 wanders radially by ed_amp (so RMS e_d = ed_amp / sqrt(2)); the
+    switching controller cycles modes 1-3 unless ``modes`` are given."""
     R, c = 10.0, (0.0, 10.0)
-    text = _circle_text(name, R, c, controller)
+    text = _circle_text(name, R, c, controller, (n - 1) * 0.2, fidelity)
     X = circle_trajectory(R, c, 1.0, n, 0.2)
     off = ed_amp * np.sin(np.arange(n) * 0.2 * 0.7)
     phi = np.arctan2(X[:, 1] - c[1], X[:, 0] - c[0])
     X[:, 0] = c[0] + (R - off) * np.cos(phi)
     X[:, 1] = c[1] + (R - off) * np.sin(phi)
     d = root / name
-    modes = [1 + (k // 50) % 3 for k in range(n)] if controller.startswith("{type: switching") else [1] * n
+    if modes is None:
+        modes = [1 + (k // 50) % 3 for k in range(n)] if controller.startswith("{type: switching") else [1] * n
     write_run_bag(d, X, scenario=text, modes=modes, slip=(0.02, 0.02),
                   error_state=lambda k: (float(off[k]), 0.0, 0.0),
                   mpc_values=lambda _k: {"solve_time_ms": 1.0, "fallback_level": 0})
@@ -235,13 +238,15 @@ def _tracking_run(root: Path, name: str, ed_amp: float, controller: str, n: int 
     return d
 
 
-def _circle_text(name: str, R: float, c: tuple[float, float], controller: str) -> str:
-    return (f"name: {name}\nduration: 29.8\nseed: 1\ncontrol_period: 0.2\nsim_step: 0.01\n"
+def _circle_text(name: str, R: float, c: tuple[float, float], controller: str, duration: float = 29.8,
+                 fidelity: str | None = None) -> str:
+    return (f"name: {name.replace('+', '_')}\nduration: {duration:.1f}\nseed: 1\ncontrol_period: 0.2\n"
+            "sim_step: 0.01\n"
             "vehicle: {front_length: 0.6, rear_length: 0.8, width: 0.58, max_articulation: 0.785}\n"
             "initial: {x: 0.0, y: 0.0, heading: 0.0, articulation: 0.0}\nspeed: 1.0\n"
             "slip: {front: 0.02, rear: 0.02}\n"
             f"reference: {{type: circle, center: [{c[0]}, {c[1]}], radius: {R}, direction: ccw}}\n"
-            f"controller: {controller}\n")
+            + (f"fidelity: {fidelity}\n" if fidelity else "") + f"controller: {controller}\n")
 
 
 def _open_loop_run(root: Path, curve: str, deg: int, n: int = 120) -> Path:
@@ -284,15 +289,20 @@ def _nav_run(root: Path, name: str, d_min: float, bump: float, wiggle: float, re
     return d
 
 
-@pytest.fixture(scope="module")
-def synthetic_runs(tmp_path_factory):
-    root = tmp_path_factory.mktemp("runs")
+def write_synthetic_runs(root: Path) -> Path:
+    """Paper A S-curves at 0/5/10/20 deg, Paper B switching and single, the Fig 10 d_min sweep."""
     for deg in (0, 5, 10, 20):
         _open_loop_run(root, "scurve", deg)
     _tracking_run(root, "paper_b_circle_switching", 0.05, "{type: switching, table: paper_b}")
     _tracking_run(root, "paper_b_circle_single", 1.2, "{type: single, table: paper_b, index: 1}")
     for dm, bump, wig in ((0.5, 3.0, 0.0), (1.5, 4.0, 0.3), (3.5, 5.5, 0.8)):
         _nav_run(root, f"paper_d_fig10_dmin{str(dm).replace('.', '_')}", dm, bump, wig)
+    return root
+
+
+@pytest.fixture(scope="module")
+def synthetic_runs(tmp_path_factory):
+    root = write_synthetic_runs(tmp_path_factory.mktemp("runs"))
     # a failed run: summary says so, no bag
     bad = root / "paper_c_circle_single"
     bad.mkdir()

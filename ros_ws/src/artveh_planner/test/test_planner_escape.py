@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from shapely.geometry import LineString
+from test_search import _walls  # the same wall sampling as the escape search's own tests
 
 from artveh_model.params import VehicleParams
 from artveh_planner.bug import BugPlanner, BugPlannerConfig
@@ -14,16 +15,6 @@ from artveh_planner.closed_loop import run_closed_loop
 from artveh_sim import ray_cast
 
 PD = VehicleParams(front_length=0.6, rear_length=0.6, width=0.58, max_articulation=0.523)
-
-
-def _wall(a: tuple[float, float], b: tuple[float, float], spacing: float = 0.1) -> np.ndarray:
-    a_, b_ = np.asarray(a, float), np.asarray(b, float)
-    n = max(1, int(math.ceil(np.linalg.norm(b_ - a_) / spacing)))
-    return a_ + np.linspace(0.0, 1.0, n + 1)[:, None] * (b_ - a_)
-
-
-def _walls(*corners: tuple[float, float]) -> np.ndarray:
-    return np.vstack([_wall(a, b) for a, b in zip(corners[:-1], corners[1:])])
 
 
 def _stalled(planner: BugPlanner) -> None:
