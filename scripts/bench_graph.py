@@ -21,7 +21,10 @@ live view (``run_scenario --viz`` with a Foxglove client, :mod:`artveh_bringup.l
 and prints the ratio (issue 17: at most 10% slower). ``--viz-watch`` says what the client
 subscribes to: ``all`` channels (default), the ``layout``'s topics (what Foxglove with the
 shipped layout shows, ``artveh_bringup.foxglove_layout.TOPICS_USED``, plus ``/tf``), or
-``none`` (connected, watching nothing).
+``none`` (connected, watching nothing). ``--viz-client`` says how the client shares the CPU:
+``normal`` (a viewer on the same two cores as the graph, competing with it) or ``idle``
+(its thread under SCHED_IDLE: it takes only CPU the graph leaves, a stand-in for a viewer on
+another machine, so the ratio is the bridge's own cost).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
@@ -29,7 +32,8 @@ following (Paper C circle: + planner in reference mode, converter, switching MPC
 compare figures of one sitting (``--repeat`` runs each graph several times back to back).
 
     scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
-                           [--viz off|on|both] [--viz-watch all|layout|none] [--out DIR]
+                           [--viz off|on|both] [--viz-watch all|layout|none] [--viz-client normal|idle]
+                           [--out DIR]
 """
 from __future__ import annotations
 
@@ -96,8 +100,34 @@ def _watch(port: int, proc: subprocess.Popen, watch: str) -> tuple[int, float]:
         client.close()
 
 
+def _watched(port: int, proc: subprocess.Popen, watch: str, client: str) -> tuple[int, float]:
+    """:func:`_watch` in a thread of its own, lowered to SCHED_IDLE when ``client`` is ``idle``
+    (a thread, so that the runs this process starts later keep the normal priority)."""
+    import threading
+
+    from artveh_ros.cpu_priority import lower_thread_priority
+
+    result: list[tuple[int, float]] = []
+    failure: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            if client == "idle":
+                lower_thread_priority("idle")  # before connecting: the socket's reader thread inherits it
+            result.append(_watch(port, proc, watch))
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the caller's thread
+            failure.append(exc)
+
+    thread = threading.Thread(target=work, name="foxglove-client")
+    thread.start()
+    thread.join()
+    if failure:
+        raise failure[0]
+    return result[0]
+
+
 def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
-         watch: str = "all") -> dict:
+         watch: str = "all", client: str = "normal") -> dict:
     from artveh_bringup.executables import executable_command
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
@@ -108,7 +138,7 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     load0 = os.getloadavg()[0]
     child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              stdin=subprocess.DEVNULL, env=env)
-    seen, client_cpu = _watch(port, child, watch) if viz else (0, 0.0)
+    seen, client_cpu = _watched(port, child, watch, client) if viz else (0, 0.0)
     _, stderr = child.communicate()
     proc = subprocess.CompletedProcess(cmd, child.returncode, "", stderr)
     load1 = os.getloadavg()[0]
@@ -120,7 +150,8 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
     return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz], "viz_watch": watch,
-            "viz_messages": seen, "client_cpu_ms_per_tick": 1e3 * client_cpu / ticks, "rtf": s["real_time_factor"],
+            "viz_client": client, "viz_messages": seen, "client_cpu_ms_per_tick": 1e3 * client_cpu / ticks,
+            "rtf": s["real_time_factor"],
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
             "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
@@ -170,6 +201,9 @@ def main() -> int:
                         help="with the live view and a client (--viz-watch); both: alternate, print ratios")
     parser.add_argument("--viz-watch", choices=("all", "layout", "none"), default="all",
                         help="what the client subscribes to: every channel, the layout's topics, nothing")
+    parser.add_argument("--viz-client", choices=("normal", "idle"), default="normal",
+                        help="the client's priority: normal (a viewer on these cores), idle (SCHED_IDLE: "
+                             "a stand-in for a viewer elsewhere)")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
@@ -190,7 +224,7 @@ def main() -> int:
         for k in range(args.repeat):
             for spin, viz in [(s, v) for s in spins for v in vizs]:
                 row = _run(label, scenario, base / f"{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz,
-                           args.viz_watch)
+                           args.viz_watch, args.viz_client)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
                 shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "

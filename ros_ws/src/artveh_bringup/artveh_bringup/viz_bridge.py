@@ -21,10 +21,14 @@ Parameters (read-only, read once):
         every this many seconds [s] (0: each message as it comes). Batching is what makes a
         watched view cheap: one wait serves a tick's messages instead of one each; 20 ms is
         below what a Foxglove panel redraws.
-    niceness (integer, default 10): added to the process's nice value at start (0..19), so
-        that on a busy machine the control graph, not the view, gets the CPU first: the view
-        is an observer (its queues are KEEP_LAST; a late view drops old messages, never
-        slows a node down).
+    scheduling (string, default ``idle``): how the view yields the CPU to the control graph,
+        applied to every thread of the process (DDS's receive threads and the server's
+        workers too, :mod:`artveh_ros.cpu_priority`): ``idle`` runs them under Linux's
+        SCHED_IDLE (only on a CPU no graph node wants), ``nice`` adds ``niceness``. The view is
+        an observer (its queues are KEEP_LAST; a late view drops old messages, never slows a
+        node down); on a machine kept busy by other work an ``idle`` view may lag: ``nice``.
+    niceness (integer, default 10): with ``scheduling: nice``, added to each thread's nice
+        value (0..19).
 
 Subscriptions: KEEP_LAST depth 50, BEST_EFFORT (the view is an observer: it must not make
 the graph's publishers keep or re-send samples for it); latched topics (``/world/markers``,
@@ -36,14 +40,14 @@ one line when the port cannot be bound or a parameter is bad.
 """
 from __future__ import annotations
 
-import os
-from typing import Any
+from typing import Any, cast
 
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from artveh_model.errors import ArtvehError
 from artveh_ros.conversions import message_class, relative_topic
+from artveh_ros.cpu_priority import POLICIES, Policy, lower_process_priority
 from artveh_ros.node_runtime import ArtvehNode, declare, run_node
 from artveh_sim.bag.tf import TF_STATIC_TOPIC, TF_TOPIC
 from artveh_sim.bag.topics import RECORDED, topic
@@ -56,7 +60,9 @@ __all__ = ["VizBridge", "main"]
 DEPTH = 50
 #: Default ``batch_period`` parameter [s].
 DEFAULT_BATCH_S = 0.02
-#: Default ``niceness`` parameter: the view yields the CPU to the control graph.
+#: Default ``scheduling`` parameter: the view yields the CPU to the control graph.
+DEFAULT_SCHEDULING = "idle"
+#: Default ``niceness`` parameter (with ``scheduling: nice``).
 DEFAULT_NICENESS = 10
 
 
@@ -77,7 +83,11 @@ class VizBridge(ArtvehNode):
         if not 0.0 <= batch <= 1.0:
             raise VizBridgeError(f"batch_period: must be in 0..1 s, got {batch}")
         self.spin_period = batch or None
-        niceness = int(declare(self, "niceness", DEFAULT_NICENESS, "added to the nice value (0..19): the graph first"))
+        scheduling = str(declare(self, "scheduling", DEFAULT_SCHEDULING,
+                                 "idle (SCHED_IDLE) or nice: how the view yields the CPU to the graph")).strip()
+        if scheduling not in POLICIES:
+            raise VizBridgeError(f"scheduling: must be one of {', '.join(POLICIES)}, got {scheduling!r}")
+        niceness = int(declare(self, "niceness", DEFAULT_NICENESS, "with scheduling nice: added (0..19)"))
         if not 0 <= niceness <= 19:
             raise VizBridgeError(f"niceness: must be in 0..19, got {niceness}")
         if not scenario_file:
@@ -103,8 +113,8 @@ class VizBridge(ArtvehNode):
         if not is_loopback(host):
             self.get_logger().warn(f"serving the graph on {host}:{self.view.port}: reachable beyond this machine "
                                    "(no authentication); use the default 127.0.0.1 unless that is meant")
-        if niceness:
-            os.nice(niceness)
+        # last, so that every thread the node and the server started is lowered with it
+        lower_process_priority(cast(Policy, scheduling), niceness)
         self._subs: dict[str, Any] = {}
         self._pending = [name for name in types if topic(name).may_be_latched]
         self._on_demand = [name for name in types if not topic(name).may_be_latched]

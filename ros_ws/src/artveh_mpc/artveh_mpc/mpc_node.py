@@ -21,6 +21,9 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   same topic and node in every run.
 * An odometry message for the stamp already answered re-publishes the cached command
   (a re-sent tick; the other outputs are not repeated).
+* The odometry is subscribed once the other inputs have matched a publisher
+  (:meth:`artveh_ros.node_runtime.LockstepNode.subscribe_when_connected`): the plant waits
+  for every odometry consumer before tick 0, so no input of tick 0 goes unmatched.
 * A message with NaN or inf is rejected at the subscriber (logged, counted as
   ``rejected_inputs``) and its values are never used; its stamp still takes part in the
   matching, so the tick is answered — with the fallback chain's safe command
@@ -101,11 +104,12 @@ class MpcNode(LockstepNode):
         self.pub_diag = self.create_publisher(DiagnosticArray, "mpc/diagnostics", STATE_QOS)
         self.pub_path = self.create_publisher(Path, "mpc/predicted_path", STATE_QOS)
         self.pub_cmd = self.create_publisher(JointState, "vehicle/cmd_articulation", STATE_QOS)
-        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)
+        inputs = [self.create_subscription(JointState, "vehicle/joint_states", self._on_joint, STATE_QOS)]
         if self.ctrl is not None:
-            self.create_subscription(Vector3Stamped, "converter/error_state", self._on_error, STATE_QOS)
-            self.create_subscription(Vector3Stamped, "vehicle/slip", self._on_slip, STATE_QOS)
+            inputs += [self.create_subscription(Vector3Stamped, "converter/error_state", self._on_error, STATE_QOS),
+                       self.create_subscription(Vector3Stamped, "vehicle/slip", self._on_slip, STATE_QOS)]
+        self.subscribe_when_connected(
+            inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS))
         self.answered_ns: int | None = None
         self.cached_cmd: JointState | None = None
         desc = self.kind if self.kind != "single" else f"single {self.ctrl.bank.indices[0]}"  # type: ignore[union-attr]

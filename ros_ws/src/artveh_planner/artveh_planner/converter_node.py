@@ -9,8 +9,11 @@ lockstep protocol of ``docs/architecture.md`` (step 4):
   (geometry_msgs/Vector3Stamped: x = e_d [m], y = e_h [rad], z = e_c [1/m]) stamped ``t_k``,
   frame ``map``;
 * reference mode (``path_per_tick`` false): the path is the planner's latched
-  (TRANSIENT_LOCAL) message; a tick that completes before the path has arrived waits and is
-  answered as soon as the path comes;
+  (TRANSIENT_LOCAL) message; the node subscribes to the odometry only once that path has
+  come and its other inputs have matched a publisher
+  (:meth:`artveh_ros.node_runtime.LockstepNode.subscribe_when_connected`), so the plant,
+  which waits for every odometry consumer, publishes no tick the converter cannot answer
+  (a latched sample can take a DDS heartbeat period, seconds, to reach a late reader);
 * an odometry message for the stamp already answered re-publishes the cached answer
   (a re-sent tick);
 * inputs are checked at the subscriber (``artveh_ros.LockstepNode``): NaN/inf, values
@@ -66,13 +69,15 @@ class ConverterNode(LockstepNode):
         self.sync = StampSync(required)
         self.pub = self.create_publisher(Vector3Stamped, "converter/error_state", STATE_QOS)
         self.rejection_status(CONVERTER)
-        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
-        self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS)
-        self.create_subscription(Path, "planner/path", self._on_path,
-                                 STATE_QOS if self.path_per_tick else LATCHED_QOS)
+        inputs = [self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS),
+                  self.create_subscription(Path, "planner/path", self._on_path,
+                                           STATE_QOS if self.path_per_tick else LATCHED_QOS)]
         self.answered_ns: int | None = None
         self.cached: Vector3Stamped | None = None
-        self.waiting: tuple[int, dict] | None = None  # reference mode: a complete tick waiting for the path
+        # reference mode: no odometry (so no tick 0) before the latched path has come
+        self.subscribe_when_connected(
+            inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS),
+            ready=lambda: self.path_per_tick or self.tracker.has_path)
         self.get_logger().info(
             f"converter ready: {'navigation (path per tick)' if self.path_per_tick else 'reference (latched path)'}")
 
@@ -97,9 +102,6 @@ class ConverterNode(LockstepNode):
             if pts is None or problem is not None:
                 return
             self.tracker.set_path(pts)
-            if self.waiting is not None:
-                (ns, done), self.waiting = self.waiting, None
-                self.answer(ns, done)
             return
         self.add_input("path", stamp_to_ns(msg.header.stamp), pts)
 
@@ -111,9 +113,6 @@ class ConverterNode(LockstepNode):
             elif not self.tracker.has_path:
                 self.get_logger().warn("tick without a usable path and no previous one: not answered")
                 return
-        elif not self.tracker.has_path:
-            self.waiting = (ns, done)
-            return
         if done["odom"] is None or done["joint"] is None:
             # No state, no errors: the tick is not answered (the MPC, waiting for them, does
             # not act on a guess; the plant offers the tick again).

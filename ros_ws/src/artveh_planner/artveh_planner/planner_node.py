@@ -71,9 +71,10 @@ class PlannerNode(LockstepNode):
             self.core = BugPlanner(*config_from_scenario(self.scenario))
             self.pub_path = self.create_publisher(Path, "planner/path", STATE_QOS)
             self.sync = StampSync({"odom", "joint", "scan"})
-            self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS)
-            self.create_subscription(LaserScan, "scan", self._on_scan, STATE_QOS)
+            inputs = [self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS),
+                      self.create_subscription(LaserScan, "scan", self._on_scan, STATE_QOS)]
         else:
+            inputs = []
             if self.scenario.reference is None:
                 raise ArtvehError(f"{path}: the scenario has neither a reference nor a goal")
             self.reference = self.scenario.reference_polyline(spacing)
@@ -82,7 +83,8 @@ class PlannerNode(LockstepNode):
             self.pub_path = self.create_publisher(Path, "planner/path", LATCHED_QOS)
             stamp = set_stamp(Odometry().header.stamp, 0)
             self.pub_path.publish(path_msg(stamp, self.reference))
-        self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS)
+        self.subscribe_when_connected(
+            inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS))
         self.get_logger().info(
             f"planner ready: {'navigation to goal' if self.navigation else 'reference'} mode, "
             f"scenario '{self.scenario.name}'")

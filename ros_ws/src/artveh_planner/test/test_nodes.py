@@ -105,13 +105,13 @@ def test_reference_mode_planner_and_converter(ros, tmp_path, spin_until) -> None
     conv = ConverterNode(parameter_overrides=params)
     h = Harness([conv], spin_until)
     try:
-        h.wait_matched(h.pub_odom)
-        # The tick completes before the path exists: the converter waits for the path.
-        h.odom(0, 10.5, 0.0, math.pi / 2 + 0.1)
-        h.joint(0, 0.0)
-        assert not h.spin_until(lambda: h.errors, timeout=0.5)
+        # No odometry subscription (so no tick for the plant to send) before the latched path.
+        assert not h.spin_until(lambda: h.pub_odom.get_subscription_count() > 0, timeout=0.5)
         planner = PlannerNode(parameter_overrides=params)
         h.executor.add_node(planner)
+        h.wait_matched(h.pub_odom, 2)  # the converter, once it has the path, and the planner
+        h.odom(0, 10.5, 0.0, math.pi / 2 + 0.1)
+        h.joint(0, 0.0)
         assert h.spin_until(lambda: h.errors), "no error state after the latched path arrived"
         err = h.errors[-1]
         assert (err.header.stamp.sec, err.header.stamp.nanosec) == (0, 0)

@@ -29,7 +29,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from types import FrameType
 from typing import Any, TypeVar
 
@@ -78,6 +78,11 @@ SPIN_STATS_ENV = "ARTVEH_SPIN_STATS"
 #: messages before it is answered with the rejected ones missing (None) [s]. Below the
 #: plant's 1 s re-offer, so a tick is answered before it is offered again.
 REJECT_GRACE_S = 0.25
+#: Wall seconds the plant's start conditions must hold before it publishes tick 0: a
+#: publisher sees its match of a new subscription before the subscription has matched it
+#: back (a reader drops data of a writer it has not matched); the other side follows within
+#: a discovery round trip.
+MATCH_SETTLE_S = 0.25
 _PR_SET_PDEATHSIG = 1
 
 T = TypeVar("T")
@@ -285,6 +290,29 @@ class LockstepNode(ArtvehNode):
     def answer(self, ns: int, inputs: dict[str, Any]) -> None:
         """Answer tick ``ns`` [ns] from its complete ``inputs`` (by name)."""
         raise NotImplementedError
+
+    def subscribe_when_connected(self, inputs: Sequence[Any], subscribe: Callable[[], Any],
+                                 ready: Callable[[], bool] = lambda: True) -> None:
+        """Call ``subscribe`` (it creates the odometry subscription, which starts each tick)
+        once every subscription of ``inputs`` has matched a publisher and ``ready()`` holds
+        (checked every 20 ms). The plant publishes tick 0 only when every odometry consumer
+        has subscribed (its ``min_subscribers``, then :data:`MATCH_SETTLE_S`), so tick 0
+        then finds this node's other inputs connected rather than waiting a
+        ``resend_timeout`` for one that was not."""
+        def connected() -> bool:
+            return ready() and all(sub.get_publisher_count() >= 1 for sub in inputs)
+
+        if connected():
+            subscribe()
+            return
+
+        def check() -> None:
+            if connected():
+                timer.cancel()
+                self.destroy_timer(timer)
+                subscribe()
+
+        timer = self.create_timer(0.02, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def on_joint_states(self, msg: JointState) -> None:
         """Add the articulation of a joint state to its tick, or reject the message."""

@@ -1,11 +1,14 @@
 """Plant simulator node: the vehicle model integrated in time, publishing /clock and state.
 
 Thin wrapper around :class:`artveh_sim.plant_core.PlantSimulator`. Lockstep (default): it
-publishes the state of tick k and advances only when the command stamped for tick k has
-arrived, and a message stamped t_k on each of ``lockstep_topics`` (the per-tick outputs of
-nodes the command does not wait for, e.g. the range sensor in open loop: without the gate a
-node that falls behind loses ticks once its input queue overflows); it re-publishes tick k
-after ``resend_timeout`` wall seconds without them. Realtime:
+publishes tick 0 once ``vehicle/odom`` has ``min_subscribers`` and its command and gate
+subscriptions have each matched a publisher, and ``MATCH_SETTLE_S`` after that (so that no
+first message goes to a reader not yet matched both ways); then it publishes the state of
+tick k and advances only when the command stamped for tick k has arrived, and a message
+stamped t_k on each of ``lockstep_topics`` (the per-tick outputs of nodes the command does
+not wait for, e.g. the range sensor in open loop: without the gate a node that falls behind
+loses ticks once its input queue overflows); it re-publishes tick k after
+``resend_timeout`` wall seconds without them. Realtime:
 it advances on a wall timer with the latest command, holding a stale command for
 ``hold_timeout`` and then stopping the vehicle (articulation rate and speed zero).
 
@@ -58,7 +61,7 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
 from artveh_ros.conversions import diagnostic_array, relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.sensors import PoseReading, Reading
@@ -114,17 +117,22 @@ class PlantNode(ArtvehNode):
             ("articulation", JointState, "sensors/articulation"),
             ("speed", TwistWithCovarianceStamped, "sensors/speed"),
             ("gyro", Imu, "sensors/imu"), ("pose", PoseWithCovarianceStamped, "sensors/pose")) if kind in kinds}
-        self.create_subscription(JointState, "vehicle/cmd_articulation", self._on_command, STATE_QOS)
+        # lockstep inputs: tick 0 waits until each has matched a publisher, or its first answer
+        # could go to a reader that does not exist yet and the tick would wait resend_timeout
+        self._lockstep_inputs = {"vehicle/cmd_articulation": self.create_subscription(
+            JointState, "vehicle/cmd_articulation", self._on_command, STATE_QOS)}
         # Gate topics raw (only their leading stamp is read), except the planner's status,
         # whose mode can end the run.
         self.gate_seen_ns = {t: -1 for t in self.gate_topics}  # latest stamp seen per gate topic
         for topic in self.gate_topics:
             if topic == "/planner/status":
-                self.create_subscription(DiagnosticArray, relative_topic(topic), self._on_planner_status, STATE_QOS)
+                sub = self.create_subscription(DiagnosticArray, relative_topic(topic), self._on_planner_status,
+                                               STATE_QOS)
             else:
-                self.create_subscription(_GATE_TYPES[topic], relative_topic(topic),
-                                         lambda data, t=topic: self._on_gate(t, cdr_leading_stamp_ns(data)),
-                                         STATE_QOS, raw=True)
+                sub = self.create_subscription(_GATE_TYPES[topic], relative_topic(topic),
+                                               lambda data, t=topic: self._on_gate(t, cdr_leading_stamp_ns(data)),
+                                               STATE_QOS, raw=True)
+            self._lockstep_inputs[topic] = sub
         # Raw: only a status that says "true" somewhere (stop_requested, or a switch) is decoded.
         self.create_subscription(DiagnosticArray, relative_topic(MPC.topic), self._on_mpc_diagnostics, STATE_QOS,
                                  raw=True)
@@ -133,6 +141,9 @@ class PlantNode(ArtvehNode):
         self.create_subscription(Empty, "plant/start", self._on_start, LATCHED_QOS)
 
         self.started = False
+        self._waiting_since = 0.0
+        self._ready_since: float | None = None  # since when tick 0 could be published
+        self._told_missing = False
         self.start_requested = bool(autostart)
         self.latest_cmd: float | None = None
         self.latest_cmd_wall = 0.0
@@ -241,7 +252,12 @@ class PlantNode(ArtvehNode):
 
     def _on_timer(self) -> None:
         if not self.started:
-            if self.start_requested and self.pub_odom.get_subscription_count() >= self.min_subscribers:
+            if not (self.start_requested and self.pub_odom.get_subscription_count() >= self.min_subscribers
+                    and self._inputs_matched()):
+                self._ready_since = None
+                return
+            self._ready_since = self._ready_since or time.monotonic()
+            if time.monotonic() - self._ready_since >= MATCH_SETTLE_S:
                 self.started = True
                 self.get_logger().info("tick 0 published; running")
                 self._publish_state()
@@ -250,6 +266,19 @@ class PlantNode(ArtvehNode):
             self._realtime_tick()
         elif not self.sim.finished and time.monotonic() - self.last_publish_wall > self.resend_timeout:
             self._publish_state()  # nothing answered tick k: offer it again
+
+    def _inputs_matched(self) -> bool:
+        """Lockstep: every input (the command, the gates) has matched a publisher; logged once
+        when tick 0 has waited for them for 5 s (a graph started by hand without its MPC)."""
+        if self.realtime:
+            return True
+        missing = [t for t, sub in self._lockstep_inputs.items() if sub.get_publisher_count() < 1]
+        if missing and not self._told_missing:
+            self._waiting_since = self._waiting_since or time.monotonic()
+            if time.monotonic() - self._waiting_since > 5.0:
+                self._told_missing = True
+                self.get_logger().info(f"tick 0 waits for a publisher of {', '.join(missing)}")
+        return not missing
 
     def _realtime_tick(self) -> None:
         if self.sim.finished:

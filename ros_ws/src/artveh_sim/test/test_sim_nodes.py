@@ -152,6 +152,35 @@ def test_lockstep_topics_hold_the_tick_until_each_has_answered(ros, tmp_path):
             n.destroy_node()
 
 
+def test_tick_0_waits_for_a_publisher_of_each_lockstep_input(ros, tmp_path):
+    """Tick 0 is not published while a gate topic has no publisher, though odom has its
+    subscriber and the command its publisher; it is once the gate's publisher has matched."""
+    from sensor_msgs.msg import LaserScan
+
+    from artveh_ros.node_runtime import MATCH_SETTLE_S
+    from artveh_sim.plant_node import PlantNode
+
+    plant = PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
+                                                         Parameter("lockstep_topics", value=["/scan"]),
+                                                         Parameter("use_sim_time", value=True)])
+    probe = Probe(ros)  # odom's subscriber and the command's publisher, no /scan publisher
+    ex = SingleThreadedExecutor(context=ros)
+    for n in (plant, probe.node):
+        ex.add_node(n)
+    try:
+        assert _spin_until(ex, lambda: plant.pub_odom.get_subscription_count() >= 1
+                           and plant._lockstep_inputs["vehicle/cmd_articulation"].get_publisher_count() >= 1)
+        assert not _spin_until(ex, lambda: probe.odom, timeout=1.0 + MATCH_SETTLE_S)
+        assert not plant.started
+        probe.node.create_publisher(LaserScan, "/scan", QOS)
+        assert _spin_until(ex, lambda: probe.odom, timeout=5.0)
+        assert (probe.odom[0].header.stamp.sec, probe.odom[0].header.stamp.nanosec) == (0, 0)
+    finally:
+        ex.shutdown()
+        for n in (plant, probe.node):
+            n.destroy_node()
+
+
 def test_unsupported_lockstep_topic_is_a_configuration_error(ros, tmp_path):
     from artveh_model.errors import ArtvehError
     from artveh_sim.plant_node import PlantNode
