@@ -21,7 +21,10 @@ advance), with exactly the inputs their nodes hand them:
 :func:`run_core` returns the series a bag would hold (:class:`CoreRun`); :func:`core_run_data`
 wraps them in an :class:`artveh_sim.analysis.run_data.RunData`, so that the metrics are those
 of :func:`artveh_sim.analysis.metrics.compute_metrics`, computed by the same code. Not modelled
-(a valid run never sees them): inputs rejected at a subscriber, re-sent ticks, realtime mode.
+(a valid run never sees them): inputs rejected at a subscriber, re-sent ticks, realtime mode;
+nor the scenario's ``sensors`` and the estimator: a scenario with ``estimation: estimated`` is
+refused (ValueError), one with sensors and ``estimation: truth`` runs as the graph controls it
+(on the truth) without the estimator's topics.
 """
 from __future__ import annotations
 
@@ -159,12 +162,17 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         The per-tick series and the end reason.
 
     Raises:
-        ValueError: a scenario with an MPC but neither reference nor goal (the graph cannot run it either).
+        ValueError: a scenario with an MPC but neither reference nor goal (the graph cannot run it
+            either), or one with ``estimation: estimated`` (the estimator is the graph's).
     """
     from artveh_mpc.controller import OpenLoopController, controller_from_config
     from artveh_planner.bug import BugPlanner, config_from_scenario
     from artveh_planner.converter_core import PathErrorTracker, TrackerConfig
 
+    if getattr(scenario, "estimation", "truth") != "truth":
+        # the cores would be fed the truth: a run that says "estimated" must not be one
+        raise ValueError(f"scenario '{scenario.name}': estimation: estimated needs the estimator node, "
+                         "which the core engine does not run (use the graph engine)")
     seed = int(scenario.seed if seed is None else seed)
     run = CoreRun(scenario=scenario, seed=seed)
     params = scenario.vehicle_params()

@@ -40,6 +40,13 @@ def shortened(base: str, **changes: object):
     return data
 
 
+def test_a_run_on_estimates_is_refused_not_fed_the_truth() -> None:
+    sc = parse_scenario(shortened("circle_estimated", duration=2.0))
+    assert sc.estimation == "estimated"
+    with pytest.raises(ValueError, match="estimation: estimated needs the estimator node"):
+        run_core(sc)
+
+
 def test_deterministic_and_complete() -> None:
     sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
     a, b = run_core(sc), run_core(sc)
