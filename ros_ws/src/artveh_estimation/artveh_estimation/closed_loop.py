@@ -51,7 +51,7 @@ from artveh_sim.sensors import (
 )
 
 from .ekf import EkfConfig, Estimate
-from .lockstep import EstimatorLoop, prior_from_scenario
+from .lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from .measurements import from_reading
 from .process import N_STATE
 
@@ -221,7 +221,7 @@ def simulate(scenario, sensors: SensorSuite, pose: str = "estimated", slip: str 
         sensors: The sensors (sampled at every sim step they are due).
         pose: The controller's pose, speed and articulation: ``truth`` or ``estimated``.
         slip: The controller's slip: ``truth``, ``estimated`` or ``none`` (module docstring).
-        config: Filter tuning (default :class:`EkfConfig`).
+        config: Filter tuning (default: the scenario's, :func:`.lockstep.config_from_scenario`).
         duration: Simulated time [s]; None: the scenario's.
         controller: The controller; None: from the scenario.
 
@@ -256,7 +256,7 @@ def simulate(scenario, sensors: SensorSuite, pose: str = "estimated", slip: str 
 
     run = run_sensed(p, scenario.initial_state(), scenario.speed_schedule(), scenario.slip_model(), sensors,
                      command, scenario.duration if duration is None else duration, scenario.control_period,
-                     scenario.sim_step, config, prior_from_scenario(scenario))
+                     scenario.sim_step, config or config_from_scenario(scenario), prior_from_scenario(scenario))
     errs = np.array([circle_errors(x[:4], ref, p)[:2] for x in run.truth]).reshape(-1, 2)
     run.e_d, run.e_h = errs[:, 0], errs[:, 1]
     return run

@@ -47,7 +47,7 @@ from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.sensors import PoseSensorConfig, SensorSuite
 
 from .ekf import EkfConfig, Estimate
-from .lockstep import EstimatorLoop, prior_from_scenario
+from .lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from .measurements import Measurement
 from .messages import (
     articulation_measurement,
@@ -94,7 +94,10 @@ class EstimatorNode(ArtvehNode):
             raise ArtvehError("parameter scenario_file is required")
         scenario = load_scenario(path)
         self.params = scenario.vehicle_params()
-        defaults = EkfConfig()
+        try:
+            defaults = config_from_scenario(scenario)  # the scenario's estimator keys; a parameter wins
+        except ModelError as exc:
+            raise ArtvehError(f"{path}: estimator: {exc}") from None
         tuning = {}
         for name, text in _TUNING.items():
             default = getattr(defaults, name)

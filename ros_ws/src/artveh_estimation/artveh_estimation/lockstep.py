@@ -30,6 +30,7 @@ tick), is not fused again (counted in ``late`` and ``duplicates``).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,7 +41,7 @@ from .ekf import EkfConfig, Estimate, SlipEkf
 from .measurements import Measurement
 from .process import N_STATE
 
-__all__ = ["EstimatorLoop", "prior_from_scenario"]
+__all__ = ["EstimatorLoop", "config_from_scenario", "prior_from_scenario"]
 
 #: ``(after_ns, until_ns) -> [(kind, stamp_ns), ...]``: the readings a tick brings.
 Expected = Callable[[int, int], list[tuple[str, int]]]
@@ -52,6 +53,15 @@ def prior_from_scenario(scenario) -> NDArray[np.float64]:  # noqa: ANN001 - artv
     s = np.zeros(N_STATE)
     s[:4] = scenario.initial_state()
     return s
+
+
+def config_from_scenario(scenario, **overrides: Any) -> EkfConfig:  # noqa: ANN001 - artveh_model.scenario.Scenario
+    """The filter's tuning: :class:`EkfConfig`'s defaults, the scenario's ``estimator`` keys
+    over them, ``overrides`` (the node's parameters) over those. Raises ModelError on values
+    the filter refuses."""
+    section = getattr(scenario, "estimator", None)
+    given = section.given() if section is not None else {}
+    return EkfConfig(**{**given, **overrides})
 
 
 class EstimatorLoop:

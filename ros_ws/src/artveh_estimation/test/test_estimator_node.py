@@ -22,6 +22,7 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 import artveh_estimation.estimator_node as node_module  # noqa: E402
+from artveh_estimation.ekf import EkfConfig  # noqa: E402
 from artveh_estimation.estimator_node import UNESTIMATED_VARIANCE, EstimatorNode  # noqa: E402
 from artveh_estimation.status import ESTIMATOR  # noqa: E402
 from artveh_model.errors import ArtvehError  # noqa: E402
@@ -216,6 +217,23 @@ def test_realtime_answers_on_the_clock(ros, scenario_file, spin_until):
         assert d.get("updates") == 0 and d.get("lost") == "articulation,pose"  # nothing heard yet
     finally:
         h.close(est)
+
+
+def test_tuning_comes_from_the_scenario_and_a_parameter_wins(ros, tmp_path, monkeypatch):
+    data = {"name": "estimator_tuning_test", "duration": 100.0, "speed": 1.0,
+            "reference": {"type": "circle", "center": [0.0, 30.0], "radius": 30.0},
+            "controller": {"type": "switching", "table": "paper_c"},
+            "estimator": {"q_beta": 4e-4, "tau_alpha": 5.0}}
+    path = tmp_path / "tuned.yaml"
+    path.write_text(yaml.safe_dump(data))
+    monkeypatch.setattr(node_module, "load_scenario", lambda p: WithSensors(load_scenario(p), SENSORS))
+    est = make(str(path), tau_alpha=8.0)
+    try:
+        ekf = est.loop.ekf.config
+        assert (ekf.q_beta, ekf.tau_alpha, ekf.q_alpha) == (4e-4, 8.0, EkfConfig().q_alpha)
+        assert est.get_parameter("q_beta").value == 4e-4
+    finally:
+        est.destroy_node()
 
 
 def test_bad_tuning_or_no_scenario_is_a_clean_error(ros, scenario_file):

@@ -10,7 +10,7 @@ import pytest
 
 from artveh_estimation.ekf import EkfConfig
 from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
-from artveh_estimation.lockstep import EstimatorLoop, prior_from_scenario
+from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from artveh_estimation.measurements import VARIANCE_FLOOR, Measurement
 from artveh_estimation.messages import (
     articulation_measurement,
@@ -20,8 +20,10 @@ from artveh_estimation.messages import (
     speed_measurement,
 )
 from artveh_estimation.process import G
+from artveh_model.errors import ScenarioError
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import parse_scenario
+from artveh_model.scenario.sensing import EstimatorTuning
 from artveh_sim.sensors import ArticulationEncoderConfig, PoseSensorConfig, SensorSuite
 
 P = VehicleParams(front_length=0.6, rear_length=0.8, width=0.58, max_articulation=0.785)
@@ -109,6 +111,28 @@ def test_prior_is_the_scenario_start_at_rest_without_slip():
                          "initial": {"x": 1.0, "y": 2.0, "heading": 0.5, "articulation": 0.1},
                          "controller": {"type": "open_loop", "articulation_rate": 0.0}}, "test")
     assert prior_from_scenario(sc).tolist() == [1.0, 2.0, 0.5, 0.1, 0.0, 0.0, 0.0]
+
+
+def _tuned(estimator: dict):
+    return parse_scenario({"name": "t", "duration": 5.0, "speed": 1.0, "estimator": estimator,
+                           "controller": {"type": "open_loop", "articulation_rate": 0.0}}, "test")
+
+
+def test_tuning_from_the_scenario_then_the_overrides_over_the_defaults():
+    defaults = EkfConfig()
+    assert config_from_scenario(_tuned({})) == defaults
+    cfg = config_from_scenario(_tuned({"q_beta": 4e-4, "tau_alpha": 5.0}))
+    assert (cfg.q_beta, cfg.tau_alpha, cfg.q_alpha) == (4e-4, 5.0, defaults.q_alpha)
+    assert config_from_scenario(_tuned({"q_beta": 4e-4}), q_beta=1e-5).q_beta == 1e-5  # a parameter wins
+    # every key the scenario takes is a field of the filter's configuration
+    assert set(EstimatorTuning.model_fields) <= set(EkfConfig.__dataclass_fields__)
+
+
+@pytest.mark.parametrize("bad", [{"q_beta": 0.0}, {"q_beta": -1e-4}, {"gate_probability": 1.0},
+                                 {"resync_after": 0}, {"q_gamma": 1e-4}, {"slip_limit": 2.0}])
+def test_bad_tuning_is_refused_by_the_scenario(bad):
+    with pytest.raises(ScenarioError, match="estimator"):
+        _tuned(bad)
 
 
 # ----------------------------------------------------------------------------- messages

@@ -41,7 +41,7 @@ from .sections import (
     TerrainSlipSpec,
     VehicleConfig,
 )
-from .sensing import Estimation, SensorsConfig, check_sensors
+from .sensing import Estimation, EstimatorTuning, SensorsConfig, check_sensors
 
 
 class Scenario(_Model):
@@ -89,6 +89,9 @@ class Scenario(_Model):
         description="vehicle-state sensors (pose, articulation, speed, gyro); off by default")
     estimation: Estimation = Field("truth", description="the converter and MPC read the plant's truth or the "
                                    "estimator's estimates (truth | estimated)")
+    estimator: EstimatorTuning = Field(
+        default_factory=EstimatorTuning,
+        description="the estimator's EKF tuning (keys left out keep its defaults; its node's parameters win)")
 
     @field_validator("name")
     @classmethod

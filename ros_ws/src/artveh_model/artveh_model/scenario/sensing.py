@@ -14,6 +14,10 @@ articulation and slip: every run before the estimator) or ``estimated`` (they re
 estimator node's ``estimator/odom``, ``estimator/joint_states`` and ``estimator/slip``; needs
 the pose and speed sensors, without which the position and speed are not observable).
 
+``estimator``: the estimator's tuning (``artveh_estimation.ekf.EkfConfig``'s fields that a
+user tunes); a key left out (null) keeps that dataclass's default, and the estimator node's
+parameter of the same name, when given, wins over the scenario's value.
+
 Rates: a sensor's period ``round(1e9 / rate)`` ns must be a whole number of ``sim_step``
 (:func:`check_sensors`, called by the scenario's validator), so that every sample is taken
 at a simulated instant.
@@ -29,6 +33,7 @@ from ._base import _KeyedError, _Model, _Seq
 
 __all__ = [
     "ESTIMATION_SOURCES",
+    "EstimatorTuning",
     "SensorDropout",
     "PoseSensorSpec",
     "ArticulationEncoderSpec",
@@ -170,3 +175,35 @@ def check_sensors(sensors: SensorsConfig, sim_step: float, estimation: str) -> N
 
 #: The scenario's ``estimation`` key.
 Estimation = Literal["truth", "estimated"]
+
+#: Largest process-noise spectral density a tuning key accepts (SI units): far beyond any use.
+MAX_PROCESS_NOISE = 1e3
+
+
+class EstimatorTuning(_Model):
+    """Tuning of the estimator's EKF (``artveh_estimation.ekf.EkfConfig``); null: its default."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    q_position: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE, description="position process noise [m^2/s]")
+    q_heading: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE, description="heading process noise [rad^2/s]")
+    q_articulation: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE,
+                                         description="articulation process noise [rad^2/s]")
+    q_speed: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE, description="speed random walk [m^2/s^3]")
+    q_beta: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE,
+                                 description="front slip random walk [rad^2/s]: larger follows steps faster, noisier")
+    q_alpha: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE, description="rear slip random walk [rad^2/s]")
+    tau_beta: float | None = Field(None, gt=0, le=L.MAX_DURATION,
+                                   description="front slip Gauss-Markov time constant [s]; null: random walk")
+    tau_alpha: float | None = Field(None, gt=0, le=L.MAX_DURATION,
+                                    description="rear slip Gauss-Markov time constant [s]; null: random walk")
+    gate_probability: float | None = Field(None, gt=0, lt=1,
+                                           description="chi-square gate quantile (innovations beyond are outliers)")
+    resync_after: int | None = Field(None, ge=1, le=1000,
+                                     description="consecutive rejections of a sensor after which it is fused anyway")
+    max_step: float | None = Field(None, gt=0, le=1, description="longest prediction step [s]")
+    slip_limit: float | None = Field(None, gt=0, lt=1.5707963267948966, description="bound on |beta|, |alpha| [rad]")
+
+    def given(self) -> dict[str, float | int]:
+        """The keys the scenario sets (the others keep the filter's defaults)."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
