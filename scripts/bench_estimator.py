@@ -28,9 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from artveh_estimation.closed_loop import reference_suite, simulate
-from artveh_estimation.ekf import EkfConfig
 from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
-from artveh_estimation.lockstep import EstimatorLoop, prior_from_scenario
+from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from artveh_estimation.measurements import Measurement, from_reading
 from artveh_estimation.process import A, B
 from artveh_model.scenario import load_scenario
@@ -68,7 +67,7 @@ def bench_updates(duration: float, repeat: int, position_std: float) -> dict:
     gc.collect()
     gc.freeze()  # as every node does after start-up
     for _ in range(repeat):
-        loop = EstimatorLoop(sc.vehicle_params(), EkfConfig(), prior_from_scenario(sc), period, None)
+        loop = EstimatorLoop(sc.vehicle_params(), config_from_scenario(sc), prior_from_scenario(sc), period, None)
         for k, u in enumerate(run.u):
             loop.add_command(k * period, float(u))
         tick = 0

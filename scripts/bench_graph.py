@@ -118,7 +118,7 @@ def _watched(port: int, proc: subprocess.Popen, watch: str, client: str) -> tupl
         except BaseException as exc:  # noqa: BLE001 - re-raised in the caller's thread
             failure.append(exc)
 
-    thread = threading.Thread(target=work, name="foxglove-client")
+    thread = threading.Thread(target=work, name="foxglove-client", daemon=True)  # Ctrl-C does not wait for it
     thread.start()
     thread.join()
     if failure:
