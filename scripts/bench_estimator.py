@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""bench_estimator.py [--duration S] [--repeat N] [--position-std M] [--closed-loop] [--json FILE]
+"""bench_estimator.py [--duration S] [--repeat N] [--position-std M] [--closed-loop]
+                    [--pose-std-sweep M ...] [--json FILE]
 
 Update-time benchmark of the slip EKF (artveh_estimation.ekf): records the sensor readings
 and commands of the ROS-free closed loop of the shipped Paper C circle (the realistic sensor
@@ -15,6 +16,11 @@ per measurement.
 of CPU per row): tracking with the truth, with the estimates and with no slip information,
 the estimation errors, settling after the slip steps, 2-sigma consistency, and each sensor
 dropped for 10 s mid-run (600-610 s).
+
+--pose-std-sweep M [M ...] prints how the tracking on estimates depends on the pose sensor's
+position std (the same 1200 s run, the other sensors unchanged): RMS e_d with the estimated
+pose and true slip, with both estimated, the estimated P1's RMS error, and the ratio to the
+truth-fed run (the issue's target is 1.5x).
 """
 
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
@@ -135,14 +141,33 @@ def closed_loop_table(position_std: float) -> list[dict]:
     return rows
 
 
+def pose_std_sweep(stds: list[float]) -> dict:
+    """RMS e_d on estimates against the pose sensor's position std (1200 s Paper C runs)."""
+    sc = load_scenario(SCENARIO)
+    truth = simulate(sc, reference_suite(), pose="truth", slip="truth").rms_ed
+    rows = []
+    for std in stds:
+        est_pose = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="truth")
+        est = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="estimated")
+        p1_err = float(np.sqrt(np.mean(np.sum(est.error[:, :2] ** 2, axis=1))))
+        rows.append({"position_std_m": std, "rms_ed_estimated_pose_true_slip_m": est_pose.rms_ed,
+                     "rms_ed_estimated_m": est.rms_ed, "p1_rms_error_m": p1_err, "ratio_to_truth": est.rms_ed / truth,
+                     "finite": est.finite and est_pose.finite})
+    return {"truth_rms_ed_m": truth, "rows": rows}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[1])
     ap.add_argument("--duration", type=float, default=300.0, help="recorded closed-loop time [s] (default 300)")
     ap.add_argument("--repeat", type=int, default=5, help="replays; the best time per measurement is kept")
     ap.add_argument("--position-std", type=float, default=0.02, help="pose sensor position std [m] (default 0.02)")
     ap.add_argument("--closed-loop", action="store_true", help="also print the acceptance table (1200 s runs)")
+    ap.add_argument("--pose-std-sweep", type=float, nargs="+", metavar="M",
+                    help="also print RMS e_d on estimates for each pose sensor position std [m] (1200 s runs)")
     ap.add_argument("--json", type=Path, help="write the numbers to this file")
     a = ap.parse_args()
+    if a.pose_std_sweep and min(a.pose_std_sweep) <= 0.0:
+        ap.error("--pose-std-sweep: every std must be > 0 m")
     res: dict = {"updates": bench_updates(a.duration, a.repeat, a.position_std)}
     print(f"EKF work per measurement (prediction to its stamp + update), best of {a.repeat}, "
           f"{a.duration:.0f} s of the Paper C closed loop:")
@@ -172,6 +197,16 @@ def main() -> None:
         ratio = base["estimated"] / base["estimated pose, true slip"]
         print(f"RMS e_d, estimated slip / true slip (both on the estimated pose): {ratio:.2f}x; "
               f"estimated / all-truth: {base['estimated'] / base['truth']:.1f}x")
+    if a.pose_std_sweep:
+        sweep = pose_std_sweep(a.pose_std_sweep)
+        res["pose_std_sweep"] = sweep
+        print(f"\nPaper C circle, 1200 s, estimated pose and slip against the pose sensor's position std "
+              f"(truth-fed RMS e_d {sweep['truth_rms_ed_m']:.4f} m; target <= 1.5x):")
+        print(f"{'pose std m':>11}{'P1 error m':>11}{'e_d est. pose, true slip':>26}{'e_d estimated':>15}"
+              f"{'x truth':>9}{'finite':>7}")
+        for r in sweep["rows"]:
+            print(f"{r['position_std_m']:>11.4f}{r['p1_rms_error_m']:>11.4f}{r['rms_ed_estimated_pose_true_slip_m']:>26.4f}"
+                  f"{r['rms_ed_estimated_m']:>15.4f}{r['ratio_to_truth']:>9.2f}{str(r['finite']):>7}")
     if a.json:
         a.json.write_text(json.dumps(res, indent=2))
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
-"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--json FILE]
+"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--workers W] [--json FILE]
 
 Navigation on generated arenas (issue 14): N arenas per family (``artveh_sim.arenas``, the
 arenas ``scripts/make_arenas.py`` writes, seeds S..S+N-1), each run closed loop with the
@@ -12,7 +12,7 @@ planner, converter and MPC of the scenario:
 * ``--graph``: the full ROS graph (``scripts/run_scenario.py``, one run at a time).
 
 Prints per family: success rate (goal reached and no collision), collision rate,
-unreachable rate, other endings (duration), path length over the shortest feasible path
+unreachable rate, other endings (duration, or a run that raised: error), path length over the shortest feasible path
 (the same hybrid-A* search on the full map, ``shortest_feasible_path``; median and p90),
 time to goal (median), planner update CPU time (thread time) p50/p99 of the updates that
 replanned outside escape searches, and the escape searches' p50/p99 (core engine only: the
@@ -29,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -94,11 +95,57 @@ def _ending(m: dict[str, Any]) -> str:
     return "duration"
 
 
-def main(argv: list[str] | None = None) -> int:
+def _run_one(family: str, seed: int, fidelity: str, graph: bool, no_reference: bool, tmp: Path) -> dict[str, Any]:
+    """One generated arena, run closed loop; its row of figures (ending ``error`` if the run raised)."""
+    try:
+        return _run_arena(family, seed, fidelity, graph, no_reference, tmp)
+    except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others' figures
+        return {"family": family, "seed": seed, "ending": "error", "reason": f"{type(exc).__name__}: {exc}",
+                "goal_time_s": None, "path_m": None, "reference_m": None, "reference_status": "",
+                "ratio": None, "first_collision_s": None, "min_clearance_m": None, "replans": None,
+                "update_s": [], "escape_s": [], "wall_s": None}
+
+
+def _run_arena(family: str, seed: int, fidelity: str, graph: bool, no_reference: bool, tmp: Path) -> dict[str, Any]:
     import yaml
 
     from artveh_model.scenario import parse_scenario
-    from artveh_sim.arenas import FAMILIES, make_arena
+    from artveh_sim.arenas import make_arena
+
+    arena = make_arena(family, seed)
+    data = dict(arena.scenario)
+    data["fidelity"] = fidelity
+    sc = parse_scenario(data, f"{family}_{seed}")
+    t0 = time.perf_counter()
+    if graph:
+        f = tmp / f"{family}_{seed}.yaml"
+        f.write_text(yaml.safe_dump(data, sort_keys=False))
+        r = _graph(f, tmp / f"{family}_{seed}")
+    else:
+        r = _core(sc)
+    m = r["metrics"]
+    ref, ref_status = (None, "skipped") if no_reference else _reference(sc)
+    ending = _ending(m)
+    return {"family": family, "seed": seed, "ending": ending, "reason": r["reason"],
+            "goal_time_s": m.get("goal_time_s"), "path_m": m.get("nav_path_length_m"),
+            "reference_m": ref, "reference_status": ref_status,
+            "ratio": (m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
+            "first_collision_s": m.get("first_collision_s"), "min_clearance_m": m.get("min_clearance_m"),
+            "replans": m.get("replan_counts"), "update_s": r["update_s"], "escape_s": r["escape_s"],
+            "wall_s": round(time.perf_counter() - t0, 1)}
+
+
+def _report(row: dict[str, Any]) -> dict[str, Any]:
+    """Print a finished run's line (progress) and hand its row back."""
+    ratio = row["ratio"] if row["ratio"] is None else round(row["ratio"], 3)
+    print(f"  {row['family']:8s} seed {row['seed']:3d}: {row['ending']:11s} t_goal {row['goal_time_s']} ratio "
+          f"{ratio} escapes {len(row['escape_s'])} wall {row['wall_s']} s"
+          + (f"  ({row['reason'][:100]})" if row["ending"] != "success" else ""), flush=True)
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    from artveh_sim.arenas import FAMILIES
 
     ap = argparse.ArgumentParser(prog="bench_navigation.py",
                                  description="Navigation success on generated arenas (issue 14).")
@@ -108,42 +155,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--graph", action="store_true", help="run the full ROS graph instead of the core engine")
     ap.add_argument("--fidelity", choices=("thesis", "extended"), default="extended")
     ap.add_argument("--no-reference", action="store_true", help="skip the shortest feasible path")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="arenas run at once, one process each (default 1; CPU times are per run's thread)")
     ap.add_argument("--json", type=Path, help="write every run's figures to this file")
     args = ap.parse_args(argv)
+    if args.workers < 1 or args.n < 1:
+        ap.error("--workers and -n must be at least 1")
 
     print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
           f"({os.cpu_count()} cpus); engine {'graph' if args.graph else 'core'}; fidelity {args.fidelity}",
           flush=True)
-    rows: list[dict[str, Any]] = []
     tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
-    for family in args.families:
-        for seed in range(args.seed, args.seed + args.n):
-            arena = make_arena(family, seed)
-            data = dict(arena.scenario)
-            data["fidelity"] = args.fidelity
-            sc = parse_scenario(data, f"{family}_{seed}")
-            t0 = time.perf_counter()
-            if args.graph:
-                f = tmp / f"{family}_{seed}.yaml"
-                f.write_text(yaml.safe_dump(data, sort_keys=False))
-                r = _graph(f, tmp / f"{family}_{seed}")
-            else:
-                r = _core(sc)
-            m = r["metrics"]
-            ref, ref_status = (None, "skipped") if args.no_reference else _reference(sc)
-            ending = _ending(m)
-            row = {"family": family, "seed": seed, "ending": ending, "reason": r["reason"],
-                   "goal_time_s": m.get("goal_time_s"), "path_m": m.get("nav_path_length_m"),
-                   "reference_m": ref, "reference_status": ref_status,
-                   "ratio": (m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
-                   "first_collision_s": m.get("first_collision_s"), "min_clearance_m": m.get("min_clearance_m"),
-                   "replans": m.get("replan_counts"), "update_s": r["update_s"], "escape_s": r["escape_s"],
-                   "wall_s": round(time.perf_counter() - t0, 1)}
-            rows.append(row)
-            print(f"  {family:8s} seed {seed:3d}: {ending:11s} t_goal {row['goal_time_s']} ratio "
-                  f"{row['ratio'] if row['ratio'] is None else round(row['ratio'], 3)} "
-                  f"escapes {len(r['escape_s'])} wall {row['wall_s']} s"
-                  + (f"  ({row['reason'][:100]})" if ending != "success" else ""), flush=True)
+    jobs = [(family, seed) for family in args.families for seed in range(args.seed, args.seed + args.n)]
+    rows: list[dict[str, Any]] = []
+    if args.workers == 1:
+        for family, seed in jobs:
+            rows.append(_report(_run_one(family, seed, args.fidelity, args.graph, args.no_reference, tmp)))
+    else:
+        # One process per arena at a time: the cores are single-threaded, and a run's CPU
+        # times are thread times, so parallel runs do not inflate them (wall times they do).
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            futures = [pool.submit(_run_one, family, seed, args.fidelity, args.graph, args.no_reference, tmp)
+                       for family, seed in jobs]
+            for fut in as_completed(futures):
+                rows.append(_report(fut.result()))
+        rows.sort(key=lambda r: (args.families.index(r["family"]), r["seed"]))
     print(f"\nload average at end: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}")
     hdr = (f"{'family':9s} {'n':>3s} {'success':>8s} {'collision':>9s} {'unreach':>8s} {'other':>6s} "
            f"{'ratio p50':>9s} {'p90':>6s} {'t_goal p50':>10s} {'upd p50 ms':>10s} {'p99 ms':>7s} "
@@ -152,7 +188,8 @@ def main(argv: list[str] | None = None) -> int:
     for family in args.families:
         fr = [r for r in rows if r["family"] == family]
         n = len(fr)
-        cnt = {k: sum(r["ending"] == k for r in fr) for k in ("success", "collision", "unreachable", "duration")}
+        endings = ("success", "collision", "unreachable", "duration", "error")
+        cnt = {k: sum(r["ending"] == k for r in fr) for k in endings}
         ratios = [r["ratio"] for r in fr if r["ratio"] is not None]
         tg = [r["goal_time_s"] for r in fr if r["ending"] == "success" and r["goal_time_s"] is not None]
         upd = [1e3 * w for r in fr for w in r["update_s"]]
@@ -161,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         def f(v: float | None, d: int = 2) -> str:
             return "-" if v is None else f"{v:.{d}f}"
         print(f"{family:9s} {n:3d} {cnt['success'] / n:8.0%} {cnt['collision'] / n:9.0%} "
-              f"{cnt['unreachable'] / n:8.0%} {cnt['duration'] / n:6.0%} {f(_pct(ratios, 50), 3):>9s} "
+              f"{cnt['unreachable'] / n:8.0%} {(cnt['duration'] + cnt['error']) / n:6.0%} {f(_pct(ratios, 50), 3):>9s} "
               f"{f(_pct(ratios, 90), 3):>6s} {f(statistics.median(tg) if tg else None, 1):>10s} "
               f"{f(_pct(upd, 50)):>10s} {f(_pct(upd, 99)):>7s} {f(_pct(esc, 50), 0):>10s} "
               f"{f(_pct(esc, 99), 0):>7s} {len(esc):7d}")
