@@ -3,7 +3,8 @@
                     [--pose-std-sweep M ...] [--json FILE]
 
 Update-time benchmark of the slip EKF (artveh_estimation.ekf): records the sensor readings
-and commands of the ROS-free closed loop of the shipped Paper C circle (the realistic sensor
+and commands of the ROS-free closed loop of the shipped ``circle_estimated`` (the Paper C
+circle under ``fidelity: extended``; the realistic sensor
 suite of the README: pose 10 Hz, articulation encoder 20 Hz, speed 10 Hz, gyro 50 Hz), then
 replays them into a fresh estimator N times and times every measurement's work, the
 prediction to its stamp (with each interval's command) plus the update, in wall time
@@ -43,7 +44,9 @@ from artveh_model.stamps import tick_stamp_ns
 from artveh_sim.sensors import SensorSuite, TrueState
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENARIO = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios" / "paper_c_circle_switching.yaml"
+# The Paper C circle under fidelity extended with the README's sensors (paper_c_circle_switching
+# itself is on the thesis as written, whose MPC does not use the slip it is given).
+SCENARIO = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios" / "circle_estimated.yaml"
 DROP_WINDOW = (600.0, 610.0)
 
 

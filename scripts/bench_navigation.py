@@ -9,7 +9,8 @@ planner, converter and MPC of the scenario:
 
 * default: the ROS-free ``core`` engine (:mod:`artveh_bringup.core_run`, the graph's cores
   stepped in one process, bit-identical series to the graph);
-* ``--graph``: the full ROS graph (``scripts/run_scenario.py``, one run at a time).
+* ``--graph``: the full ROS graph (``scripts/run_scenario.py``; each run leases its own ROS
+  domain, so ``--workers`` may run several at once).
 
 Prints per family: success rate (goal reached and no collision), collision rate,
 unreachable rate, other endings (duration, or a run that raised: error), path length over the shortest feasible path
