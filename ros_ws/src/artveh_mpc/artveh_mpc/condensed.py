@@ -367,9 +367,10 @@ class CondensedMpc(MpcBackend):
         # [A w - l; u - A w] = free_map x0 + free_c (>= 0 everywhere: it is the optimum)
         kw = -np.linalg.solve(h, mq)
         aw = a[:, :nc] @ kw
-        self._kz = np.vstack([kw, np.zeros((1, NX))])
         self._free_map = np.vstack([aw - mm[nz : nz + m], mm[nz + m :] - aw])
         self._free_c = np.concatenate([-c[nz : nz + m], c[nz + m :]])
+        # the same optimum's plan [u_plan; x_pred] from x0 and its margins, in one product per tick
+        self._uncon_map = np.vstack([self._free_map, self._out[:, :nc] @ kw + self._out[:, nc:]])
         self._gain = (tx[0] + t[0] @ kw).copy()
 
     # ------------------------------------------------------------------ properties
@@ -428,15 +429,23 @@ class CondensedMpc(MpcBackend):
             self._tick.set_limits(eps_abs, eps_rel, max_iter)
             self._limits = (eps_abs, eps_rel, max_iter)
 
-    def _unconstrained(self, x0: NDArray[np.float64]) -> NDArray[np.float64] | None:
-        """The unconstrained optimum (slack 0) when no row binds there, else None.
+    def _unconstrained(self, x0: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """``(u_plan, x_pred)`` of the unconstrained optimum (slack 0) when no row binds there, else None.
 
         With only ``s >= 0`` active (multiplier ``-rho_1``) it then satisfies the KKT
-        conditions, so it is the optimum.
+        conditions, so it is the optimum. Every row's margin is >= 0 and the values are
+        finite (a NaN fails the test), so the plan meets what :func:`solution_problem`
+        checks by construction: the rate and articulation rows are among the margins (the
+        steps between the knots by convexity), and ``x_pred[0]`` is ``x0``'s error state.
         """
-        margins = self._free_map @ x0
+        v = self._uncon_map @ x0
+        m2 = 2 * self._m
+        margins = v[:m2]
         margins += self._free_c
-        return self._kz @ x0 if margins.min() >= 0.0 else None
+        if not (margins.min() >= 0.0 and math.isfinite(float(v.sum()))):
+            return None
+        np_ = self.settings.horizon
+        return v[m2 : m2 + np_], v[m2 + np_ :].reshape(np_ + 1, 4)
 
     def _ladder(
         self, q: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]
@@ -482,18 +491,22 @@ class CondensedMpc(MpcBackend):
         c0 = time.thread_time()
         t0 = time.perf_counter()
         try:
-            z = None if self.osqp_only else self._unconstrained(x0)
-            if z is not None:
-                status_val, status, iters, path = _SOLVED, "solved", 0, _UNCONSTRAINED
-            else:
-                q, lo, hi = self.qp_data(x0)
-                if not self._tick.update(q, lo, hi):
-                    dt, dc = time.perf_counter() - t0, time.thread_time() - c0
-                    self.reset_warm_start()
-                    return self._failed("update_rejected", -1, 0, dt, dc)
-                if self._last is not None:
-                    self._tick.warm_start(self._shifted @ np.concatenate((self._last, x0)))
-                status_val, status, iters, z, path = self._ladder(q, lo, hi)
+            plan = None if self.osqp_only else self._unconstrained(x0)
+            if plan is not None:  # the common case: no OSQP call and nothing left to check
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+                u_plan, x_pred = plan
+                self.paths[_UNCONSTRAINED] += 1
+                self._last = np.concatenate((u_plan[: self._nc], (0.0,)))
+                return MpcResult(ok=True, u=float(u_plan[0]), u_plan=u_plan, x_pred=x_pred, status="solved",
+                                 status_val=_SOLVED, iterations=0, solve_time=dt, slack=0.0, solve_cpu=dc)
+            q, lo, hi = self.qp_data(x0)
+            if not self._tick.update(q, lo, hi):
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+                self.reset_warm_start()
+                return self._failed("update_rejected", -1, 0, dt, dc)
+            if self._last is not None:
+                self._tick.warm_start(self._shifted @ np.concatenate((self._last, x0)))
+            status_val, status, iters, z, path = self._ladder(q, lo, hi)
         except Exception:  # noqa: BLE001 - any solver error becomes a fallback, never a crash
             dt, dc = time.perf_counter() - t0, time.thread_time() - c0
             self.reset_warm_start()

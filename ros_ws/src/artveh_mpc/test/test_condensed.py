@@ -15,7 +15,15 @@ from artveh_mpc.bank import bank_specs
 from artveh_mpc.condensed import CondensedMpc, knot_steps
 from artveh_mpc.controller import PathController
 from artveh_mpc.errors import MpcConfigError
-from artveh_mpc.problem import I_GAMMA, I_UPREV, MpcSettings, MpcWeights, augmented_model, initial_state
+from artveh_mpc.problem import (
+    I_GAMMA,
+    I_UPREV,
+    MpcSettings,
+    MpcWeights,
+    augmented_model,
+    initial_state,
+    solution_problem,
+)
 from artveh_mpc.qp import LinearMpc
 
 P = VehicleParams()
@@ -275,6 +283,31 @@ def test_the_unconstrained_check_gives_the_osqp_answers():
                 assert a.u == pytest.approx(b.u, abs=1e-6)
                 np.testing.assert_allclose(a.x_pred, b.x_pred, atol=1e-6)
         assert direct.paths["unconstrained"] > 0 and direct.paths["osqp"] > 0  # both were exercised
+
+
+def test_the_unconstrained_plan_is_the_one_its_variables_give_and_passes_the_checks():
+    """The unconstrained answer skips the solution checks: it must pass them by construction,
+    equal the plan of its own QP variables, and start with the first-move gain's input."""
+    rng = np.random.default_rng(11)
+    for spec in bank_specs("paper_c", P):
+        mpc = CondensedMpc(*_model(spec), spec.weights, _settings("paper_c"))
+        nc = mpc.settings.control_horizon
+        taken = 0
+        for z in rng.uniform(-1.0, 1.0, size=(60, 5)) * WIDE:
+            before = mpc.paths["unconstrained"]
+            res = mpc.solve(z[:4], z[4])
+            assert res.ok
+            if mpc.paths["unconstrained"] == before:
+                continue
+            taken += 1
+            x0 = initial_state(z[:4], z[4], mpc.settings)
+            assert solution_problem(mpc.settings, res.u_plan, res.x_pred, x0, 0.0) is None
+            assert res.slack == 0.0 and res.iterations == 0
+            u_plan, x_pred = mpc.plan_from(mpc.variables_from(res.u_plan[:nc], x0), x0)
+            np.testing.assert_allclose(res.u_plan, u_plan, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(res.x_pred, x_pred, rtol=0, atol=1e-12)
+            assert res.u == pytest.approx(float(mpc.first_move_gain @ x0), abs=1e-12)
+        assert taken > 10  # the path was exercised
 
 
 def test_active_set_refiner_corrects_a_wrong_guess():
