@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
-"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--workers W] [--json FILE]
+"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--planner KEY=VALUE ...]
+                       [--workers W] [--json FILE]
 
 Navigation on generated arenas (issue 14): N arenas per family (``artveh_sim.arenas``, the
 arenas ``scripts/make_arenas.py`` writes, seeds S..S+N-1), each run closed loop with the
@@ -96,10 +97,11 @@ def _ending(m: dict[str, Any]) -> str:
     return "duration"
 
 
-def _run_one(family: str, seed: int, fidelity: str, graph: bool, no_reference: bool, tmp: Path) -> dict[str, Any]:
+def _run_one(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: bool, no_reference: bool,
+             tmp: Path) -> dict[str, Any]:
     """One generated arena, run closed loop; its row of figures (ending ``error`` if the run raised)."""
     try:
-        return _run_arena(family, seed, fidelity, graph, no_reference, tmp)
+        return _run_arena(family, seed, fidelity, planner, graph, no_reference, tmp)
     except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others' figures
         return {"family": family, "seed": seed, "ending": "error", "reason": f"{type(exc).__name__}: {exc}",
                 "goal_time_s": None, "path_m": None, "reference_m": None, "reference_status": "",
@@ -107,15 +109,24 @@ def _run_one(family: str, seed: int, fidelity: str, graph: bool, no_reference: b
                 "update_s": [], "escape_s": [], "wall_s": None}
 
 
-def _run_arena(family: str, seed: int, fidelity: str, graph: bool, no_reference: bool, tmp: Path) -> dict[str, Any]:
+def _arena_data(family: str, seed: int, fidelity: str, planner: dict[str, Any]) -> dict[str, Any]:
+    """The generated arena's scenario at ``fidelity`` with the ``planner`` keys overridden."""
+    from artveh_sim.arenas import make_arena
+
+    data = dict(make_arena(family, seed).scenario)
+    data["fidelity"] = fidelity
+    if planner:
+        data["planner"] = {**(data.get("planner") or {}), **planner}
+    return data
+
+
+def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: bool, no_reference: bool,
+               tmp: Path) -> dict[str, Any]:
     import yaml
 
     from artveh_model.scenario import parse_scenario
-    from artveh_sim.arenas import make_arena
 
-    arena = make_arena(family, seed)
-    data = dict(arena.scenario)
-    data["fidelity"] = fidelity
+    data = _arena_data(family, seed, fidelity, planner)
     sc = parse_scenario(data, f"{family}_{seed}")
     t0 = time.perf_counter()
     if graph:
@@ -145,6 +156,32 @@ def _report(row: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def _planner_overrides(ap: argparse.ArgumentParser, items: list[str], family: str, seed: int,
+                       fidelity: str) -> dict[str, Any]:
+    """``--planner KEY=VALUE`` items as a dict, validated on one arena (a bad key or value is
+    a one-line usage error before any run)."""
+    import yaml
+
+    from artveh_model.errors import ScenarioError
+    from artveh_model.scenario import parse_scenario
+
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            ap.error(f"--planner {item!r}: expected KEY=VALUE")
+        try:
+            out[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            ap.error(f"--planner {item!r}: the value is not YAML ({str(exc).splitlines()[0]})")
+    if out:
+        try:
+            parse_scenario(_arena_data(family, seed, fidelity, out), "planner overrides")
+        except ScenarioError as exc:
+            ap.error(f"--planner: {exc}")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     from artveh_sim.arenas import FAMILIES
 
@@ -156,22 +193,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--graph", action="store_true", help="run the full ROS graph instead of the core engine")
     ap.add_argument("--fidelity", choices=("thesis", "extended"), default="extended")
     ap.add_argument("--no-reference", action="store_true", help="skip the shortest feasible path")
+    ap.add_argument("--planner", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scenario planner key in every arena (repeatable; VALUE is YAML), "
+                         "e.g. escape_max_expansions=4000")
     ap.add_argument("--workers", type=int, default=1,
                     help="arenas run at once, one process each (default 1; CPU times are per run's thread)")
     ap.add_argument("--json", type=Path, help="write every run's figures to this file")
     args = ap.parse_args(argv)
     if args.workers < 1 or args.n < 1:
         ap.error("--workers and -n must be at least 1")
+    planner = _planner_overrides(ap, args.planner, args.families[0], args.seed, args.fidelity)
 
     print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
-          f"({os.cpu_count()} cpus); engine {'graph' if args.graph else 'core'}; fidelity {args.fidelity}",
+          f"({os.cpu_count()} cpus); engine {'graph' if args.graph else 'core'}; fidelity {args.fidelity}"
+          + (f"; planner {planner}" if planner else ""),
           flush=True)
     tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
     jobs = [(family, seed) for family in args.families for seed in range(args.seed, args.seed + args.n)]
     rows: list[dict[str, Any]] = []
     if args.workers == 1:
         for family, seed in jobs:
-            rows.append(_report(_run_one(family, seed, args.fidelity, args.graph, args.no_reference, tmp)))
+            rows.append(_report(_run_one(family, seed, args.fidelity, planner, args.graph, args.no_reference, tmp)))
     else:
         # One process per arena at a time: the cores are single-threaded, and a run's CPU
         # times are thread times, so parallel runs do not inflate them (wall times they do).
