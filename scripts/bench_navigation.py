@@ -218,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
         # One process per arena at a time: the cores are single-threaded, and a run's CPU
         # times are thread times, so parallel runs do not inflate them (wall times they do).
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(_run_one, family, seed, args.fidelity, args.graph, args.no_reference, tmp)
+            futures = [pool.submit(_run_one, family, seed, args.fidelity, planner, args.graph, args.no_reference, tmp)
                        for family, seed in jobs]
             for fut in as_completed(futures):
                 rows.append(_report(fut.result()))
