@@ -77,7 +77,7 @@ class ConverterNode(LockstepNode):
         # reference mode: no odometry (so no tick 0) before the latched path has come
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS),
-            ready=lambda: self.path_per_tick or self.tracker.has_path)
+            ready=lambda: self.path_per_tick or self.tracker.has_path, ready_what="the latched reference path")
         self.get_logger().info(
             f"converter ready: {'navigation (path per tick)' if self.path_per_tick else 'reference (latched path)'}")
 

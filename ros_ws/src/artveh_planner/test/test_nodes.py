@@ -147,6 +147,25 @@ def test_reference_mode_planner_and_converter(ros, tmp_path, spin_until) -> None
         conv.destroy_node()
 
 
+def test_converter_without_its_path_says_what_it_waits_for(ros, tmp_path, spin_until, capfd, monkeypatch) -> None:
+    """A converter started without a planner (no latched path) does not subscribe to the
+    odometry, and says once, after WAIT_LOG_S, what it waits for."""
+    import artveh_ros.node_runtime as runtime
+
+    monkeypatch.setattr(runtime, "WAIT_LOG_S", 0.3)
+    scen = write_scenario(tmp_path, reference={"type": "circle", "center": [0.0, 0.0], "radius": 10.0})
+    conv = ConverterNode(parameter_overrides=[Parameter("scenario_file", value=scen)])
+    h = Harness([conv], spin_until)
+    try:
+        assert not h.spin_until(lambda: h.pub_odom.get_subscription_count() > 0, timeout=1.0)
+        lines = [ln for ln in capfd.readouterr().err.splitlines() if "not subscribing to the odometry yet" in ln]
+        assert len(lines) == 1, lines  # once
+        assert "waiting for /planner/path, the latched reference path" in lines[0]
+    finally:
+        h.close()
+        conv.destroy_node()
+
+
 def test_reference_mode_open_path_reports_remaining_length(ros, tmp_path, spin_until) -> None:
     scen = write_scenario(tmp_path, reference={"type": "waypoints", "points": [[10.0, 0.0], [10.0, 30.0]]})
     planner = PlannerNode(parameter_overrides=[Parameter("scenario_file", value=scen)])

@@ -83,6 +83,9 @@ REJECT_GRACE_S = 0.25
 #: back (a reader drops data of a writer it has not matched); the other side follows within
 #: a discovery round trip.
 MATCH_SETTLE_S = 0.25
+#: Wall seconds a node waits at start-up for its inputs before it logs, once, what it waits
+#: for (a graph started by hand without one of its nodes).
+WAIT_LOG_S = 5.0
 _PR_SET_PDEATHSIG = 1
 
 T = TypeVar("T")
@@ -292,25 +295,35 @@ class LockstepNode(ArtvehNode):
         raise NotImplementedError
 
     def subscribe_when_connected(self, inputs: Sequence[Any], subscribe: Callable[[], Any],
-                                 ready: Callable[[], bool] = lambda: True) -> None:
+                                 ready: Callable[[], bool] = lambda: True, ready_what: str = "") -> None:
         """Call ``subscribe`` (it creates the odometry subscription, which starts each tick)
         once every subscription of ``inputs`` has matched a publisher and ``ready()`` holds
         (checked every 20 ms). The plant publishes tick 0 only when every odometry consumer
         has subscribed (its ``min_subscribers``, then :data:`MATCH_SETTLE_S`), so tick 0
         then finds this node's other inputs connected rather than waiting a
-        ``resend_timeout`` for one that was not."""
-        def connected() -> bool:
-            return ready() and all(sub.get_publisher_count() >= 1 for sub in inputs)
+        ``resend_timeout`` for one that was not. After :data:`WAIT_LOG_S` of waiting it logs once what it
+        waits for (a graph started by hand without one of its nodes); ``ready_what`` names
+        the ``ready`` condition there."""
+        def missing() -> list[str]:
+            out = [sub.topic_name for sub in inputs if sub.get_publisher_count() < 1]
+            return out if ready() else [*out, ready_what or "its start condition"]
 
-        if connected():
+        if not missing():
             subscribe()
             return
+        since = time.monotonic()
+        told = False
 
         def check() -> None:
-            if connected():
+            nonlocal told
+            waiting = missing()
+            if not waiting:
                 timer.cancel()
                 self.destroy_timer(timer)
                 subscribe()
+            elif not told and time.monotonic() - since > WAIT_LOG_S:
+                told = True
+                self.get_logger().info(f"not subscribing to the odometry yet: waiting for {', '.join(waiting)}")
 
         timer = self.create_timer(0.02, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -61,7 +61,7 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
 from artveh_ros.conversions import diagnostic_array, relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, WAIT_LOG_S, ArtvehNode, declare, run_node
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
 from artveh_sim.sensors import PoseReading, Reading
@@ -269,13 +269,13 @@ class PlantNode(ArtvehNode):
 
     def _inputs_matched(self) -> bool:
         """Lockstep: every input (the command, the gates) has matched a publisher; logged once
-        when tick 0 has waited for them for 5 s (a graph started by hand without its MPC)."""
+        when tick 0 has waited for them for ``WAIT_LOG_S`` (a graph started by hand without its MPC)."""
         if self.realtime:
             return True
         missing = [t for t, sub in self._lockstep_inputs.items() if sub.get_publisher_count() < 1]
         if missing and not self._told_missing:
             self._waiting_since = self._waiting_since or time.monotonic()
-            if time.monotonic() - self._waiting_since > 5.0:
+            if time.monotonic() - self._waiting_since > WAIT_LOG_S:
                 self._told_missing = True
                 self.get_logger().info(f"tick 0 waits for a publisher of {', '.join(missing)}")
         return not missing
