@@ -9,8 +9,10 @@ Faults (each sent on ticks ``T .. T + N - 1`` of simulation time, ``--from`` sec
 ``cmd_huge``, ``cmd_nan``, ``scan_nan`` (every beam and angle NaN), ``scan_nan_ranges``,
 ``path_huge`` (a 2-point path with a 1e300 coordinate, stamped like the tick and, latched,
 stamp 0), ``odom_future`` (6 valid odometry messages stamped 200 s ahead, once),
-``stop`` (an MPC diagnostics saying ``stop_requested``, once). It exits after the last tick
-it was told, or after ``--timeout`` wall seconds.
+``stop`` (an MPC diagnostics saying ``stop_requested``, once, at the first tick from ``--from``
+on at which both the plant and the recorder have matched it: the recorder subscribes only
+once it has seen this publisher, so a stop sent before would reach the plant but not the bag).
+It exits after the last tick it was told (and the stop), or after ``--timeout`` wall seconds.
 """
 from __future__ import annotations
 
@@ -57,7 +59,7 @@ def main() -> int:
         "path_latched": node.create_publisher(Path, "/planner/path", latched),
         "mpc_diag": node.create_publisher(DiagnosticArray, "/mpc/diagnostics", state),
     }
-    sent = {"ticks": 0, "once": False}
+    sent = {"ticks": 0, "once": False, "stop": "stop" not in faults}
     huge = 1e300
 
     def stamp(msg, ns):  # noqa: ANN001
@@ -105,7 +107,16 @@ def main() -> int:
 
     def on_clock(msg) -> None:  # noqa: ANN001
         ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
-        if ns < args.start * 1e9 or sent["ticks"] >= args.ticks:
+        if ns < args.start * 1e9:
+            return
+        if not sent["stop"] and pubs["mpc_diag"].get_subscription_count() >= 2:  # the plant and the recorder
+            sent["stop"] = True
+            d = stamp(DiagnosticArray(), ns)
+            st = DiagnosticStatus(name="mpc", level=DiagnosticStatus.ERROR, message="fallback 3: injected")
+            st.values = [KeyValue(key="fallback_level", value="3"), KeyValue(key="stop_requested", value="true")]
+            d.status = [st]
+            pubs["mpc_diag"].publish(d)
+        if sent["ticks"] >= args.ticks:
             return
         sent["ticks"] += 1
         f = faults
@@ -137,18 +148,12 @@ def main() -> int:
             if "odom_future" in f:
                 for k in range(6):
                     pubs["odom"].publish(odom(ns + 200_000_000_000 + k * 200_000_000, 0.0))
-            if "stop" in f:
-                d = stamp(DiagnosticArray(), ns)
-                st = DiagnosticStatus(name="mpc", level=DiagnosticStatus.ERROR, message="fallback 3: injected")
-                st.values = [KeyValue(key="fallback_level", value="3"), KeyValue(key="stop_requested", value="true")]
-                d.status = [st]
-                pubs["mpc_diag"].publish(d)
 
     node.create_subscription(Clock, "/clock", on_clock, state)
     print("injector ready", flush=True)
     end = time.monotonic() + args.timeout
     try:
-        while rclpy.ok() and time.monotonic() < end and sent["ticks"] < args.ticks:
+        while rclpy.ok() and time.monotonic() < end and (sent["ticks"] < args.ticks or not sent["stop"]):
             rclpy.spin_once(node, timeout_sec=0.05)
         for _ in range(20):  # let reliable deliveries complete
             rclpy.spin_once(node, timeout_sec=0.05)
