@@ -24,7 +24,13 @@ shipped layout shows, ``artveh_bringup.foxglove_layout.TOPICS_USED``, plus ``/tf
 ``none`` (connected, watching nothing). ``--viz-client`` says how the client shares the CPU:
 ``normal`` (a viewer on the same two cores as the graph, competing with it) or ``idle``
 (its thread under SCHED_IDLE: it takes only CPU the graph leaves, a stand-in for a viewer on
-another machine, so the ratio is the bridge's own cost).
+another machine, so the ratio is the bridge's own cost). ``--baseline DIR`` alternates every
+run with the same graph run by another, bootstrapped checkout (an older commit, made with
+``git worktree add DIR REV && DIR/scripts/bootstrap``) from a plain environment, on that
+checkout's own shipped scenario of the same name cut to the same duration, and prints the
+ratio of the medians: the same-sitting comparison with the code as it was (issue 13's "2x
+today's real-time factor"). CPU per tick is then the processes' whole CPU (older checkouts
+print no spin-loop CPU).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
@@ -33,7 +39,7 @@ compare figures of one sitting (``--repeat`` runs each graph several times back 
 
     scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
                            [--viz off|on|both] [--viz-watch all|layout|none] [--viz-client normal|idle]
-                           [--out DIR]
+                           [--baseline DIR] [--out DIR]
 """
 from __future__ import annotations
 
@@ -58,13 +64,14 @@ SPINS = ("waitset", "executor")
 VIZ = ("off", "on")
 
 
-def _scenario(name: str, duration: float, out: Path) -> Path:
+def _scenario(name: str, duration: float, out: Path, root: Path = artveh_env.ROOT, prefix: str = "") -> Path:
+    """The shipped scenario ``name`` of the checkout at ``root``, cut to ``duration``, written to ``out``."""
     import yaml
 
-    src = artveh_env.ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios" / f"{name}.yaml"
+    src = root / "ros_ws" / "src" / "artveh_sim" / "scenarios" / f"{name}.yaml"
     data = yaml.safe_load(src.read_text())
     data["duration"] = min(float(data["duration"]), duration)
-    path = out / f"{name}.yaml"
+    path = out / f"{prefix}{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -126,13 +133,29 @@ def _watched(port: int, proc: subprocess.Popen, watch: str, client: str) -> tupl
     return result[0]
 
 
+def _baseline_env() -> dict[str, str]:
+    """A plain shell's environment for another checkout's scripts (they enter their own venv and
+    workspace; none of this checkout's paths may leak into them), with localhost-only discovery."""
+    keep = ("HOME", "USER", "LANG", "LC_ALL", "TERM", "TMPDIR", "ARTVEH_LOCK_DIR", "ARTVEH_PYTHON")
+    env = {k: os.environ[k] for k in keep if k in os.environ}
+    env.update(PATH="/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin",
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return env
+
+
 def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
-         watch: str = "all", client: str = "normal") -> dict:
+         watch: str = "all", client: str = "normal", baseline: Path | None = None) -> dict:
     from artveh_bringup.executables import executable_command
+    from artveh_bringup.outcome import EXIT_COLLISION
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
-    cmd = executable_command("artveh_bringup", "run_scenario", [str(scenario), "--out", str(out), "--quiet", *extra])
-    env = dict(os.environ, ARTVEH_SPIN_STATS="1")
+    args = [str(scenario), "--out", str(out), "--quiet", *extra]
+    if baseline is None:
+        cmd = executable_command("artveh_bringup", "run_scenario", args)
+        env = dict(os.environ, ARTVEH_SPIN_STATS="1")
+    else:  # that checkout's own entry point, environment and nodes
+        cmd = [str(baseline / "scripts" / "run_scenario.py"), *args]
+        env = _baseline_env()
     if spin is not None:
         env["ARTVEH_SPIN"] = spin
     load0 = os.getloadavg()[0]
@@ -142,30 +165,32 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     _, stderr = child.communicate()
     proc = subprocess.CompletedProcess(cmd, child.returncode, "", stderr)
     load1 = os.getloadavg()[0]
-    if proc.returncode != 0:
+    if proc.returncode not in (0, EXIT_COLLISION):  # a collision is a finished run: it is timed too
         raise SystemExit(f"error: {label}: run_scenario exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
     s = json.loads((out / "summary.json").read_text())
     ticks = max(1, round(float(s["sim_time"]) / _period(scenario)))
     cpu = {n: 1e3 * float(c) / ticks for n, c in sorted(s["node_cpu_seconds"].items())}
     spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
-    return {"graph": label, "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz], "viz_watch": watch,
+    return {"graph": label, "checkout": "this" if baseline is None else "baseline",
+            "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz], "viz_watch": watch,
             "viz_client": client, "viz_messages": seen, "client_cpu_ms_per_tick": 1e3 * client_cpu / ticks,
-            "rtf": s["real_time_factor"],
+            "rtf": s["real_time_factor"], "outcome": s.get("outcome"),
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
             "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
             "load_before": load0, "load_after": load1}
 
 
-def _compare(label: str, rows: list[dict], key: str, values: tuple[str, str]) -> None:
-    """Medians per value of ``key`` (the spin loop or the live view) of one graph's runs, and the
-    ratio of the first value to the second."""
+def _compare(label: str, rows: list[dict], key: str, values: tuple[str, str],
+             cpu: str = "spin_cpu_ms_per_tick_total") -> None:
+    """Medians per value of ``key`` (the spin loop, the live view or the checkout) of one graph's
+    runs, and the ratio of the first value to the second; CPU per tick from the row's ``cpu``."""
     med = {}
     for value in values:
         mine = [r for r in rows if r[key] == value]
         med[value] = (statistics.median(r["rtf"] for r in mine),
-                      statistics.median(r["spin_cpu_ms_per_tick_total"] for r in mine),
+                      statistics.median(r[cpu] for r in mine),
                       min(r["load_before"] for r in mine), max(r["load_after"] for r in mine), len(mine))
         print(f"{label:15s} {key} {value:8s} median of {med[value][4]}: RTF {med[value][0]:6.1f}x  "
               f"CPU/tick {med[value][1]:6.2f} ms  (load {med[value][2]:.2f}-{med[value][3]:.2f})")
@@ -204,16 +229,29 @@ def main() -> int:
     parser.add_argument("--viz-client", choices=("normal", "idle"), default="normal",
                         help="the client's priority: normal (a viewer on these cores), idle (SCHED_IDLE: "
                              "a stand-in for a viewer elsewhere)")
+    parser.add_argument("--baseline", type=Path, default=None, metavar="DIR",
+                        help="alternate every run with the same graph run by the bootstrapped checkout DIR "
+                             "(an older commit: git worktree add DIR REV && DIR/scripts/bootstrap) on its "
+                             "own shipped scenario; print the ratio")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
         parser.error("--duration must be > 0 and --repeat >= 1")
+    if args.baseline is not None:
+        args.baseline = args.baseline.resolve()
+        if not (args.baseline / "scripts" / "run_scenario.py").is_file():
+            parser.error(f"--baseline: {args.baseline} is not an artveh checkout (no scripts/run_scenario.py)")
+        if not (args.baseline / "ros_ws" / "install").is_dir():
+            parser.error(f"--baseline: {args.baseline} is not built; run {args.baseline}/scripts/bootstrap")
+        if args.spin == "both" or args.viz != "off":
+            parser.error("--baseline compares checkouts: not with --spin both or --viz")
     keys = [k.strip() for k in args.graphs.split(",") if k.strip()]
     if not keys or any(k not in KEYS for k in keys):
         parser.error(f"--graphs: keys among {', '.join(KEYS)}")
     wanted = {KEYS[k] for k in keys}
     spins: tuple[str | None, ...] = SPINS if args.spin == "both" else (args.spin,)
     vizs: tuple[bool, ...] = (False, True) if args.viz == "both" else (args.viz == "on",)
+    checkouts: tuple[Path | None, ...] = (None, args.baseline) if args.baseline is not None else (None,)
     base = args.out or Path(tempfile.mkdtemp(prefix="bench_graph_"))
     base.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -221,23 +259,29 @@ def main() -> int:
         if label not in wanted:
             continue
         scenario = _scenario(name, args.duration, base)
+        theirs = scenario if args.baseline is None else _scenario(name, args.duration, base, args.baseline, "baseline-")
         for k in range(args.repeat):
-            for spin, viz in [(s, v) for s in spins for v in vizs]:
-                row = _run(label, scenario, base / f"{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz,
-                           args.viz_watch, args.viz_client)
+            for spin, viz, checkout in [(s, v, c) for s in spins for v in vizs for c in checkouts]:
+                tag = "" if checkout is None else "baseline-"
+                row = _run(label, theirs if checkout is not None else scenario,
+                           base / f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz,
+                           args.viz_watch, args.viz_client, checkout)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
                 shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "
                          f"{row['client_cpu_ms_per_tick']:.2f} ms)") if args.viz != "off" else ""
-                print(f"{label:15s} {row['spin']:8s}{shown} RTF {row['rtf']:6.1f}x  CPU/tick "
+                which = f" {row['checkout']:8s}" if args.baseline is not None else ""
+                print(f"{label:15s}{which} {row['spin']:8s}{shown} RTF {row['rtf']:6.1f}x  CPU/tick "
                       f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
                       f"msgs/tick {row['messages_per_tick']:5.1f}  "
-                      f"load {row['load_before']:.2f} -> {row['load_after']:.2f}", flush=True)
+                      f"load {row['load_before']:.2f} -> {row['load_after']:.2f}  ({row['outcome']})", flush=True)
         mine = [r for r in rows if r["graph"] == label]
         if len(spins) > 1:
             _compare(label, mine, "spin", SPINS)
         if len(vizs) > 1:
             _compare(label, mine, "viz", VIZ)
+        if len(checkouts) > 1:  # the baseline's nodes print no spin-loop CPU: whole processes
+            _compare(label, mine, "checkout", ("this", "baseline"), cpu="cpu_ms_per_tick_total")
     (base / "bench_graph.json").write_text(json.dumps(rows, indent=1))
     print(f"runs and bench_graph.json in {base}")
     return 0

@@ -3,8 +3,9 @@
     run_scenario SCENARIO [--out DIR] [--seed N] [--realtime] [--quiet] [--params FILE]
                  [--viz [--viz-port P] [--viz-host H]]
 
-Exit codes: 0 the run completed (summary.json says how it ended), 2 invalid input (one line,
-no traceback), 3 a node failed, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+Exit codes: 0 the run completed without a collision (summary.json says how it ended), 2 invalid
+input (one line, no traceback), 3 a node failed, 4 the run completed but a body collided (even
+if the goal was reached later), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
@@ -27,8 +28,9 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=prog,
         description="Run one scenario as a ROS 2 node graph and record every topic to an MCAP bag.",
-        epilog="Exit codes: 0 the run completed (summary.json says how it ended), 2 invalid input, "
-               "3 a node failed, 130 interrupted, 143 terminated. Shipped scenarios: "
+        epilog="Exit codes: 0 the run completed without a collision (summary.json says how it ended), "
+               "2 invalid input, 3 a node failed, 4 the run completed but a body collided, "
+               "130 interrupted, 143 terminated. Shipped scenarios: "
                + ", ".join(available_scenarios()))
     p.add_argument("scenario", help="scenario YAML file, a shipped scenario's name, or 'default' "
                                     f"({DEFAULT_SCENARIO})")

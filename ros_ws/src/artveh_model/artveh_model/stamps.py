@@ -16,7 +16,8 @@ import numpy as np
 
 from .errors import ModelError
 
-__all__ = ["NS_PER_S", "stamp_to_ns", "set_stamp", "tick_stamp_ns", "yaw_of", "set_yaw", "all_finite"]
+__all__ = ["NS_PER_S", "stamp_to_ns", "set_stamp", "tick_stamp_ns", "yaw_of", "yaw_quaternion", "set_yaw",
+           "all_finite"]
 
 #: Nanoseconds per second.
 NS_PER_S = 1_000_000_000
@@ -86,13 +87,15 @@ def yaw_of(q: Any) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a pure rotation by yaw [rad] about z."""
+    h = 0.5 * float(yaw)
+    return 0.0, 0.0, math.sin(h), math.cos(h)
+
+
 def set_yaw(q: T, yaw: float) -> T:
     """Set a quaternion-like object in place to a pure rotation by yaw [rad] about z."""
-    h = 0.5 * float(yaw)
-    q.x = 0.0  # type: ignore[attr-defined]
-    q.y = 0.0  # type: ignore[attr-defined]
-    q.z = math.sin(h)  # type: ignore[attr-defined]
-    q.w = math.cos(h)  # type: ignore[attr-defined]
+    q.x, q.y, q.z, q.w = yaw_quaternion(yaw)  # type: ignore[attr-defined]
     return q
 
 

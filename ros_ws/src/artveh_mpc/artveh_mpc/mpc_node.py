@@ -50,7 +50,7 @@ from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, ve
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.conversions import diagnostic_array, path_msg
+from artveh_ros.conversions import diagnostic_array, path_cdr
 from artveh_ros.node_runtime import STATE_QOS, LockstepNode, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
@@ -170,7 +170,7 @@ class MpcNode(LockstepNode):
             a = alpha if math.isfinite(alpha) else 0.0
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), v, plan, self.params, self.ts,
                                self.ctrl.settings.horizon, b, a)
-            self.pub_path.publish(path_msg(stamp, pts, yaw=pts[:, 2]))
+            self.pub_path.publish(path_cdr(stamp, pts, yaw=pts[:, 2]))
 
     def _answer_open_loop(self, ns: int, done: dict) -> None:
         assert self.open_loop is not None
@@ -189,7 +189,7 @@ class MpcNode(LockstepNode):
             plan = np.array([self.open_loop.step(t + n * self.ts) for n in range(h)])
             pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), odom[3], plan,
                                self.params, self.ts, h)
-            self.pub_path.publish(path_msg(stamp, pts, yaw=pts[:, 2]))
+            self.pub_path.publish(path_cdr(stamp, pts, yaw=pts[:, 2]))
 
     def _command(self, ns: int, stamp: Time, u: float) -> None:
         if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway

@@ -44,7 +44,7 @@ from artveh_model.messages import odom_state, scan_points_map
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.conversions import diagnostic_array, path_msg
+from artveh_ros.conversions import diagnostic_array, path_cdr
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .bug import BugPlanner, config_from_scenario
@@ -64,7 +64,7 @@ class PlannerNode(LockstepNode):
         self.scenario = load_scenario(path)
         self.navigation = self.scenario.goal is not None
         self.answered_ns: int | None = None
-        self.cached: tuple[Path | None, DiagnosticArray] | None = None
+        self.cached: tuple[bytes | None, DiagnosticArray] | None = None
         self.last_result = None  # the last PlanResult (held when a tick's state is rejected)
         self.pub_status = self.create_publisher(DiagnosticArray, "planner/status", STATE_QOS)
         if self.navigation:
@@ -82,7 +82,7 @@ class PlannerNode(LockstepNode):
             self.progress.set_path(self.reference)
             self.pub_path = self.create_publisher(Path, "planner/path", LATCHED_QOS)
             stamp = set_stamp(Odometry().header.stamp, 0)
-            self.pub_path.publish(path_msg(stamp, self.reference))
+            self.pub_path.publish(path_cdr(stamp, self.reference))
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS))
         self.get_logger().info(
@@ -103,9 +103,9 @@ class PlannerNode(LockstepNode):
             return
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns and self.cached is not None:
-            path_msg, status = self.cached  # a re-sent tick: answer again
-            if path_msg is not None:
-                self.pub_path.publish(path_msg)
+            plan, status = self.cached  # a re-sent tick: answer again
+            if plan is not None:
+                self.pub_path.publish(plan)
             self.pub_status.publish(status)
             return
         if not self.navigation:
@@ -143,7 +143,7 @@ class PlannerNode(LockstepNode):
         if done["scan"] is not None:
             pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
         result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts, scan_missing=pts is None)
-        plan = path_msg(stamp, result.path)
+        plan = path_cdr(stamp, result.path)
         self.pub_path.publish(plan)  # the converter waits for it; the status is read only by
         # the recorder and the orchestrator
         status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
@@ -158,7 +158,7 @@ class PlannerNode(LockstepNode):
         if last is None:
             self.get_logger().warn("no usable state and no plan yet: tick not answered", throttle_duration_sec=1.0)
             return
-        plan = path_msg(stamp, last.path)
+        plan = path_cdr(stamp, last.path)
         self.pub_path.publish(plan)
         status = self._status(stamp, last.mode, {**last.status_values(), "replanned": False, "source": "navigation",
                                                  "reason": "state rejected: holding the last plan"})

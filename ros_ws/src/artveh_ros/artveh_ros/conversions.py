@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import struct
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,9 +18,9 @@ from nav_msgs.msg import Path
 
 from artveh_model.diagnostics import StatusSchema
 from artveh_model.errors import ArtvehError
-from artveh_model.stamps import set_yaw
+from artveh_model.stamps import set_yaw, yaw_quaternion
 
-__all__ = ["relative_topic", "path_msg", "diagnostic_array", "message_class"]
+__all__ = ["relative_topic", "path_msg", "path_cdr", "diagnostic_array", "message_class"]
 
 #: Topics that keep their absolute name in any namespace (the contract's /clock).
 ABSOLUTE_TOPICS = frozenset({"/clock"})
@@ -58,12 +59,21 @@ def path_msg(stamp: Time, points: Any, yaw: Sequence[float] | None = None, frame
     msg = Path()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    n = len(points)
-    for i in range(n):
+    for x, y, heading in _poses(points, yaw):
         ps = PoseStamped()
         ps.header = msg.header
-        ps.pose.position.x = float(points[i][0])
-        ps.pose.position.y = float(points[i][1])
+        ps.pose.position.x = x
+        ps.pose.position.y = y
+        set_yaw(ps.pose.orientation, heading)
+        msg.poses.append(ps)
+    return msg
+
+
+def _poses(points: Any, yaw: Sequence[float] | None) -> list[tuple[float, float, float]]:
+    """(x, y, heading) of each pose of :func:`path_msg` and :func:`path_cdr` (one rule for both)."""
+    n = len(points)
+    out = []
+    for i in range(n):
         if yaw is not None:
             heading = float(yaw[i])
         elif n > 1:
@@ -71,9 +81,36 @@ def path_msg(stamp: Time, points: Any, yaw: Sequence[float] | None = None, frame
             heading = math.atan2(points[j1][1] - points[j0][1], points[j1][0] - points[j0][0])
         else:
             heading = 0.0
-        set_yaw(ps.pose.orientation, heading)
-        msg.poses.append(ps)
-    return msg
+        out.append((float(points[i][0]), float(points[i][1]), heading))
+    return out
+
+
+_STAMP_STRING_LEN = struct.Struct("<iII")
+_COUNT = struct.Struct("<I")
+_POSE = struct.Struct("<7d")
+
+
+def path_cdr(stamp: Time, points: Any, yaw: Sequence[float] | None = None, frame_id: str = "map") -> bytes:
+    """:func:`path_msg`'s nav_msgs/Path as its serialised bytes (little-endian plain CDR, the
+    encapsulation rclpy's serialiser writes), for ``Publisher.publish``, which sends bytes as
+    they are.
+
+    The same fields, every number the same float64, at about a tenth of the CPU of building
+    the message and having rclpy convert it (a PoseStamped is six Python message objects).
+    """
+    text = frame_id.encode("utf-8") + b"\0"
+    header = _STAMP_STRING_LEN.pack(int(stamp.sec), int(stamp.nanosec), len(text)) + text
+    buf = bytearray(b"\x00\x01\x00\x00")  # CDR_LE; alignment counts from after these 4 bytes
+    buf += header
+    buf += bytes(-(len(buf) - 4) % 4)
+    poses = _poses(points, yaw)
+    buf += _COUNT.pack(len(poses))
+    for x, y, heading in poses:
+        buf += bytes(-(len(buf) - 4) % 4)
+        buf += header
+        buf += bytes(-(len(buf) - 4) % 8)
+        buf += _POSE.pack(x, y, 0.0, *yaw_quaternion(heading))
+    return bytes(buf)
 
 
 def diagnostic_array(stamp: Time, schema: StatusSchema, values: Mapping[str, Any], *, level: bytes,

@@ -20,7 +20,7 @@ from artveh_sim.bag.qos import make_qos
 from artveh_sim.bag.reader import read_raw_bag
 from artveh_sim.bag.recovery import recover_bag
 from artveh_sim.bag.typestore import jazzy_typestore
-from artveh_sim.bag.writer import Rosbag2McapWriter
+from artveh_sim.bag.writer import Rosbag2McapWriter, _block_yaml
 
 from conftest_bag import NS, RECORDED_TYPES, Msgs, circle_scenario
 
@@ -167,6 +167,18 @@ def test_metadata_yaml_matches_ros2_layout(tmp_path: Path) -> None:
     assert info["duration"]["nanoseconds"] == 4 * 200_000_000
     assert info["custom_data"] == {"artveh.scenario": "synth_circle", "artveh.seed": "7"}
     assert info["files"][0]["message_count"] == len(msgs)
+
+
+def test_metadata_yaml_is_the_text_pythons_safe_dumper_writes(tmp_path: Path) -> None:
+    # the writer emits with libyaml when it can; the file must stay what yaml.safe_dump gives
+    bag = tmp_path / "bag"
+    _write_sample_bag(bag)
+    text = (bag / "metadata.yaml").read_text()
+    data = yaml.safe_load(text)
+    assert text == yaml.safe_dump(data, default_flow_style=False, sort_keys=False)
+    odd = {"ünïcode: key": "x: y", "big": 2 ** 63 - 1, "none": None, "list": [1.5, -0.0, "1e3", ""],
+           "nested": [{"a": {"b": [True, False]}}]}
+    assert _block_yaml(odd) == yaml.safe_dump(odd, default_flow_style=False, sort_keys=False)
 
 
 def test_our_reader_matches(tmp_path: Path) -> None:

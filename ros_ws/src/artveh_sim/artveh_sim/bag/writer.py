@@ -54,6 +54,15 @@ from .typestore import jazzy_typestore
 
 __all__ = ["Rosbag2McapWriter", "TopicInfo"]
 
+# libyaml's emitter when PyYAML has it: the same text as yaml.SafeDumper, about 5x faster
+# (metadata.yaml is rewritten at every flush: 30 ms of the recorder's CPU each time in Python)
+_SAFE_DUMPER: type = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _block_yaml(data: Any) -> str:
+    """``data`` as block-style YAML in insertion order (yaml.safe_dump's text)."""
+    return yaml.dump(data, Dumper=_SAFE_DUMPER, default_flow_style=False, sort_keys=False)
+
 
 @dataclass
 class TopicInfo:
@@ -399,7 +408,7 @@ class Rosbag2McapWriter:
         info = self._bag_information()
         w.add_metadata(
             "rosbag2",
-            {"serialized_metadata": yaml.safe_dump(info, default_flow_style=False, sort_keys=False)},
+            {"serialized_metadata": _block_yaml(info)},
         )
         w.finish()
         assert self._file is not None
@@ -466,7 +475,7 @@ class Rosbag2McapWriter:
         else:
             f = self._flushed
             info = self._bag_information(f.counts, f.start, f.end)
-        text = yaml.safe_dump({"rosbag2_bagfile_information": info}, default_flow_style=False, sort_keys=False)
+        text = _block_yaml({"rosbag2_bagfile_information": info})
         tmp = self.metadata_path.with_name("metadata.yaml.tmp")
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, self.metadata_path)
