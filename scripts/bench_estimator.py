@@ -152,7 +152,7 @@ def pose_std_sweep(stds: list[float]) -> dict:
     for std in stds:
         est_pose = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="truth")
         est = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="estimated")
-        p1_err = float(np.sqrt(np.mean(np.sum(est.error[:, :2] ** 2, axis=1))))
+        p1_err = rms_after(est.t, np.hypot(est.error[:, 0], est.error[:, 1]), 10.0)
         rows.append({"position_std_m": std, "rms_ed_estimated_pose_true_slip_m": est_pose.rms_ed,
                      "rms_ed_estimated_m": est.rms_ed, "p1_rms_error_m": p1_err, "ratio_to_truth": est.rms_ed / truth,
                      "finite": est.finite and est_pose.finite})

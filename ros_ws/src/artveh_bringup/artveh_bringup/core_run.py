@@ -1,4 +1,5 @@
-"""The ``core`` engine: the graph's cores stepped in one process, without ROS (ROS-free).
+"""The ``core`` engine: the graph's cores stepped in one process, without ROS (no rclpy, no
+middleware; with the estimator, its inputs are built with the standard message classes).
 
 The same plant (:class:`artveh_sim.plant_core.PlantSimulator`), range sensor
 (:class:`artveh_sim.ray_cast.RangeSensor`), planner (:class:`artveh_planner.bug.BugPlanner`, or
@@ -21,10 +22,15 @@ advance), with exactly the inputs their nodes hand them:
 :func:`run_core` returns the series a bag would hold (:class:`CoreRun`); :func:`core_run_data`
 wraps them in an :class:`artveh_sim.analysis.run_data.RunData`, so that the metrics are those
 of :func:`artveh_sim.analysis.metrics.compute_metrics`, computed by the same code. Not modelled
-(a valid run never sees them): inputs rejected at a subscriber, re-sent ticks, realtime mode;
-nor the scenario's ``sensors`` and the estimator: a scenario with ``estimation: estimated`` is
-refused (ValueError), one with sensors and ``estimation: truth`` runs as the graph controls it
-(on the truth) without the estimator's topics.
+(a valid run never sees them): inputs rejected at a subscriber, re-sent ticks, realtime mode.
+
+``estimation: estimated``: the estimator node's core (:class:`artveh_estimation.lockstep.EstimatorLoop`,
+the scenario's tuning) gets each tick's sensor readings as the plant node's messages
+(:func:`artveh_sim.sensor_messages.sensor_message`, parsed by the node's parsers), the
+previous tick's command and the clock, and answers the tick; the converter and the MPC then
+read its pose (theta through the quaternion), speed, articulation and slip, as the graph's
+remapped nodes do. With sensors and ``estimation: truth`` the controllers run on the truth and
+the estimator is not run (the graph records its topics; the core run has no columns for them).
 """
 from __future__ import annotations
 
@@ -66,7 +72,8 @@ class CoreRun:
         seed: The noise seed used.
         columns: Topic -> list of per-tick rows (``odom``: ns, x, y, theta, v, omega;
             ``joints``: ns, gamma, gamma_dot; ``slip``: ns, beta, alpha; ``cmd``: ns,
-            gamma_dot; ``error``: ns, e_d, e_h, e_c; ``mode``: ns, mode).
+            gamma_dot; ``error``: ns, e_d, e_h, e_c; ``mode``: ns, mode; with the estimator,
+            ``estimate``: ns and :meth:`_Estimator.answer`'s record).
         mpc: (stamp ns, values, level, message) of each /mpc/diagnostics status.
         planner: (stamp ns, values, level, message) of each /planner/status in navigation.
         end_reason: The plant's end reason (``duration``, ``goal``, ``unreachable``, ``stop_requested``).
@@ -145,6 +152,52 @@ def _path_msg(points: NDArray[np.float64]) -> Any:
     return SimpleNamespace(poses=poses)
 
 
+class _Estimator:
+    """The estimator node in lockstep: its core, its parsers, its outputs as its consumers read them."""
+
+    def __init__(self, scenario: Any, plant: PlantSimulator) -> None:
+        from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
+        from artveh_estimation.messages import sensor_parsers
+        from artveh_estimation.process import A, B, G, V, X, Y
+        from artveh_model.stamps import tick_stamp_ns
+        from artveh_sim.sensor_messages import sensor_message
+
+        suite = plant.sensors
+        self._parse = sensor_parsers(suite)  # the node's, with its defaults (the graph sets no parameter)
+        self._message = sensor_message
+        self._index = (X, Y, G, V, B, A)  # in the filter's state [x1, y1, theta1, gamma, v, beta, alpha]
+        self.loop = EstimatorLoop(scenario.vehicle_params(), config_from_scenario(scenario),
+                                  prior_from_scenario(scenario), tick_stamp_ns(1, scenario.control_period),
+                                  suite.expected)
+
+    def answer(self, ns: int, readings: list[Any]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The estimate of tick ``ns`` from its readings: what its consumers read (x, y, theta,
+        v, gamma, beta, alpha), and its record (beta, alpha, their standard deviations, x, y,
+        theta, the position variance ``(P_xx + P_yy) / 2``: what the analysis reads from
+        ``/estimator/slip``, ``/estimator/slip_std`` and ``/estimator/odom``)."""
+        X, Y, G, V, B, A = self._index
+        loop = self.loop
+        for r in readings:
+            m = self._parse[r.kind](self._message(r))
+            if m is None:
+                loop.add_unusable(r.kind, r.stamp_ns)
+            else:
+                loop.add_measurement(m)
+        loop.add_clock(ns)
+        if not loop.ready():
+            raise RuntimeError(f"the estimator cannot answer tick {ns} ns (an expected reading is missing)")
+        est = loop.answer()
+        s, cov = est.state, est.cov
+        x, y, theta = _odom_pose(s)  # the state starts [x1, y1, theta1], as the odometry's does
+        record = (float(s[B]), float(s[A]), est.std(B), est.std(A), x, y, theta,
+                  0.5 * (float(cov[X, X]) + float(cov[Y, Y])))
+        return (x, y, theta, float(s[V]), float(s[G]), float(s[B]), float(s[A])), record
+
+    def command(self, ns: int, u: float) -> None:
+        """The command the MPC sent for tick ``ns`` (the next tick's answer waits for it)."""
+        self.loop.add_command(ns, float(u))
+
+
 def _odom_pose(state: NDArray[np.float64]) -> tuple[float, float, float]:
     """(x, y, theta) as every node reads them from the odometry (theta via the quaternion)."""
     q = set_yaw(SimpleNamespace(), float(state[2]))
@@ -163,16 +216,14 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
 
     Raises:
         ValueError: a scenario with an MPC but neither reference nor goal (the graph cannot run it
-            either), or one with ``estimation: estimated`` (the estimator is the graph's).
+            either).
+        RuntimeError: with ``estimation: estimated``, a tick the estimator cannot answer (a
+            reading its lockstep expects is missing: the graph would stall on it).
     """
     from artveh_mpc.controller import OpenLoopController, controller_from_config
     from artveh_planner.bug import BugPlanner, config_from_scenario
     from artveh_planner.converter_core import PathErrorTracker, TrackerConfig
 
-    if getattr(scenario, "estimation", "truth") != "truth":
-        # the cores would be fed the truth: a run that says "estimated" must not be one
-        raise ValueError(f"scenario '{scenario.name}': estimation: estimated needs the estimator node, "
-                         "which the core engine does not run (use the graph engine)")
     seed = int(scenario.seed if seed is None else seed)
     run = CoreRun(scenario=scenario, seed=seed)
     params = scenario.vehicle_params()
@@ -181,6 +232,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
     navigation = scenario.goal is not None
     follows = navigation or scenario.reference is not None
     plant = PlantSimulator(scenario)
+    estimator = _Estimator(scenario, plant) if getattr(scenario, "estimation", "truth") == "estimated" else None
     sensor = _Sensor(scenario, seed) if navigation else None
     tracker = PathErrorTracker(params, TrackerConfig(window_behind=_WINDOW_BEHIND, window_ahead=_WINDOW_AHEAD,
                                                      curvature_baseline=_CURVATURE_BASELINE))
@@ -210,11 +262,16 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         run.add("odom", ns, x, y, theta, v, m.heading_rate)
         run.add("joints", ns, gamma, m.gamma_dot)
         run.add("slip", ns, m.beta, m.alpha)
+        true_pose, beta, alpha = (x, y, theta), m.beta, m.alpha  # the range sensor reads the truth
+        if estimator is not None:  # what the remapped converter, planner and MPC read instead
+            read, record = estimator.answer(ns, plant.readings)
+            x, y, theta, v, gamma, beta, alpha = read
+            run.add("estimate", ns, *record)
         if planner is not None:
             # Only the planner reads the scan (in the graph it also gates the lockstep, which
             # changes nothing here): not drawn otherwise.
             assert sensor is not None
-            scan = sensor.scan(ns, x, y, theta)
+            scan = sensor.scan(ns, *true_pose)
             pts = scan_points_map(scan, x, y, theta, max_range=planner.config.sensing_range)
             searches = len(planner.search_times)
             w0, c0u = time.perf_counter(), time.thread_time()
@@ -237,7 +294,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         t = ns / NS_PER_S
         if ctrl is not None:
             e_d, e_h, e_c = error if error is not None else (math.nan,) * 3
-            out = ctrl.step(t, e_d, e_h, e_c, v, m.beta, m.alpha, gamma)
+            out = ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma)
             u, mode = out.u, int(out.mode)
             r = out.result
             level = {0: _OK, 3: _ERROR}.get(int(out.level), _WARN)
@@ -258,6 +315,8 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         u = u if math.isfinite(u) else 0.0
         run.add("mode", ns, mode)
         run.add("cmd", ns, u)
+        if estimator is not None:
+            estimator.command(ns, u)
         if plant.finished:
             break
         plant.advance(u)
@@ -298,6 +357,9 @@ def core_run_data(run: CoreRun) -> RunData:
     counts["/mpc/diagnostics"] = len(run.mpc)
     if run.planner:
         counts["/planner/status"] = len(run.planner)
+    estimation = _estimation(run)
+    if estimation is not None:
+        counts["/estimator/slip"] = len(estimation)
     return RunData(
         path=Path(f"core:{sc.name}"), name=sc.name, seed=run.seed, scenario=sc, scenario_text=None,
         scenario_error=None, params=sc.vehicle_params(), kind=_kind(sc),
@@ -308,8 +370,29 @@ def core_run_data(run: CoreRun) -> RunData:
                         else DiagnosticSeries.empty()),
         scans=ScanSeries(np.zeros(0, np.int64), np.zeros(0), []),
         planner_paths=PolylineSeries(np.zeros(0, np.int64), np.zeros(0), []),
-        counts=counts, duplicates={}, complete=True, problems=[], metadata={},
+        counts=counts, duplicates={}, complete=True, problems=[], metadata={}, estimation=estimation,
     )
+
+
+def _estimation(run: CoreRun) -> Any:
+    """The truth and the estimate per tick, as :func:`artveh_sim.analysis.estimation.estimation_data`
+    pairs them from a bag (None: the estimator did not run)."""
+    from artveh_sim.analysis.estimation import EstimationData
+
+    rows = run.columns.get("estimate")
+    if not rows:
+        return None
+    est = np.array(rows, dtype=np.float64)
+    odom = {int(r[0]): r for r in run.columns["odom"]}
+    slip = {int(r[0]): r for r in run.columns["slip"]}
+    stamps = [int(r[0]) for r in rows]
+    truth_xyt = np.array([odom[st][1:4] for st in stamps], dtype=np.float64)
+    truth_slip = np.array([slip[st][1:3] for st in stamps], dtype=np.float64)
+    return EstimationData(
+        t=np.array(stamps, dtype=np.float64) * 1e-9, beta=truth_slip[:, 0], alpha=truth_slip[:, 1],
+        beta_hat=est[:, 1], alpha_hat=est[:, 2], sigma_beta=est[:, 3], sigma_alpha=est[:, 4],
+        xy=truth_xyt[:, :2], xy_hat=est[:, 5:7], theta=truth_xyt[:, 2], theta_hat=est[:, 7],
+        pos_std=np.sqrt(np.maximum(est[:, 8], 0.0)))
 
 
 def core_metrics(scenario: Any, seed: int | None = None) -> tuple[RunMetrics, CoreRun]:

@@ -40,11 +40,19 @@ def shortened(base: str, **changes: object):
     return data
 
 
-def test_a_run_on_estimates_is_refused_not_fed_the_truth() -> None:
-    sc = parse_scenario(shortened("circle_estimated", duration=2.0))
-    assert sc.estimation == "estimated"
-    with pytest.raises(ValueError, match="estimation: estimated needs the estimator node"):
-        run_core(sc)
+def test_a_run_on_estimates_feeds_the_controller_the_estimates() -> None:
+    # The same scenario on estimates and on the truth: the plant and sensors are the same
+    # until the first command that differs, and the estimated run must differ from there on.
+    est = run_core(parse_scenario(shortened("circle_estimated", duration=10.0)))
+    truth = run_core(parse_scenario(shortened("circle_estimated", duration=10.0, estimation="truth")))
+    cmd_e, cmd_t = np.array(est.columns["cmd"]), np.array(truth.columns["cmd"])
+    assert cmd_e.shape == cmd_t.shape and np.array_equal(cmd_e[:, 0], cmd_t[:, 0])
+    assert not np.array_equal(cmd_e[:, 1], cmd_t[:, 1])
+    assert np.all(np.isfinite(cmd_e[:, 1]))
+    # ... and keeps the true P1 on the circle (centre (0, 30), radius 30 m) within centimetres
+    odom = np.array(est.columns["odom"])
+    radial = np.hypot(odom[:, 1], odom[:, 2] - 30.0) - 30.0
+    assert float(np.max(np.abs(radial[-25:]))) < 0.05
 
 
 def test_deterministic_and_complete() -> None:
@@ -100,6 +108,7 @@ def _graph_run(scenario: Path, out: Path) -> Path:
     ("paper_c_circle_switching", {"duration": 120.0}),
     ("paper_d_fig7a", {"fidelity": "extended"}),
     ("paper_d_fig7a", {"duration": 40.0}),  # the thesis' Paper D steps (the file's fidelity)
+    ("circle_estimated", {"duration": 30.0}),  # the converter and the MPC on the estimator's outputs
 ])
 def test_core_equals_graph(tmp_path: Path, base: str, changes: dict) -> None:
     path = tmp_path / f"{base}.yaml"

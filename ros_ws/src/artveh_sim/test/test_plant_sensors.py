@@ -124,16 +124,16 @@ def test_plant_messages_read_back_by_the_estimator():
         pose_measurement,
         speed_measurement,
     )
-    from artveh_sim.plant_node import _sensor_message
+    from artveh_sim.sensor_messages import sensor_message
     from artveh_sim.sensors import PoseReading, ScalarReading
 
-    pose = pose_measurement(_sensor_message(PoseReading(1_500_000_000, 1.0, 2.0, 0.3, 0.02, 0.01)), 9.0, 9.0)
+    pose = pose_measurement(sensor_message(PoseReading(1_500_000_000, 1.0, 2.0, 0.3, 0.02, 0.01)), 9.0, 9.0)
     assert pose is not None and pose.stamp_ns == 1_500_000_000
     np.testing.assert_allclose(pose.z, [1.0, 2.0, 0.3])
     np.testing.assert_allclose(np.diag(pose.cov), [4e-4, 4e-4, 1e-4])
-    enc = articulation_measurement(_sensor_message(ScalarReading("articulation", 10, 0.2, 0.002)), 0.002)
+    enc = articulation_measurement(sensor_message(ScalarReading("articulation", 10, 0.2, 0.002)), 0.002)
     assert enc is not None and float(enc.z[0]) == 0.2
-    spd = speed_measurement(_sensor_message(ScalarReading("speed", 10, 1.5, 0.05)), 9.0)
+    spd = speed_measurement(sensor_message(ScalarReading("speed", 10, 1.5, 0.05)), 9.0)
     assert spd is not None and float(spd.z[0]) == 1.5 and float(spd.cov[0, 0]) == pytest.approx(0.0025)
-    gyro = gyro_measurement(_sensor_message(ScalarReading("gyro", 10, -0.1, 0.005)), 9.0)
+    gyro = gyro_measurement(sensor_message(ScalarReading("gyro", 10, -0.1, 0.005)), 9.0)
     assert gyro is not None and float(gyro.z[0]) == -0.1 and float(gyro.cov[0, 0]) == pytest.approx(2.5e-5)

@@ -512,7 +512,7 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
 def _estimation_metrics(run: RunData, m: RunMetrics) -> None:
     from .estimation import estimation_data, estimation_metrics
 
-    d = estimation_data(run.path)
+    d = run.estimation if run.estimation is not None else estimation_data(run.path)
     if d is None or not len(d):
         m.problems.append("estimation: no tick with both the truth and the estimate")
         return

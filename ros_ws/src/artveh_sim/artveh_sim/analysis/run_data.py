@@ -96,6 +96,8 @@ class RunData:
         complete: The bag was closed by its writer.
         problems: Reading problems (truncation, metadata, undecodable messages).
         metadata: MCAP metadata records by name (``artveh``, ``rosbag2``, ...).
+        estimation: Truth and estimate per tick (:class:`artveh_sim.analysis.estimation.EstimationData`)
+            of a run that has no bag to read them from (the core engine); None for a bag.
     """
 
     path: Path
@@ -123,6 +125,7 @@ class RunData:
     complete: bool
     problems: list[str]
     metadata: dict[str, dict[str, str]]
+    estimation: Any = None  # EstimationData of a run without a bag (the core engine); None: from the bag
     _lazy: dict[str, list[RawMessage]] = field(default_factory=dict, repr=False)
     _decoder: MessageDecoder | None = field(default=None, repr=False)
 
