@@ -44,18 +44,12 @@ from artveh_model.scenario import load_scenario
 from artveh_model.stamps import NS_PER_S, all_finite, set_stamp, set_yaw, stamp_to_ns, tick_stamp_ns
 from artveh_ros.conversions import diagnostic_array, relative_topic
 from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
-from artveh_sim.sensors import PoseSensorConfig, SensorSuite
+from artveh_sim.sensors import SensorSuite
 
 from .ekf import EkfConfig, Estimate
 from .lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from .measurements import Measurement
-from .messages import (
-    articulation_measurement,
-    command_rate,
-    gyro_measurement,
-    pose_measurement,
-    speed_measurement,
-)
+from .messages import command_rate, sensor_parsers
 from .process import TH, A, B, V, X, Y
 from .status import ESTIMATOR
 
@@ -115,14 +109,10 @@ class EstimatorNode(ArtvehNode):
             suite = SensorSuite.from_section(getattr(scenario, "sensors", None), scenario.seed, step_ns)
         except ModelError as exc:
             raise ArtvehError(f"{path}: sensors: {exc}") from None
-        pose_cfg = suite.config("pose")
-        assert isinstance(pose_cfg, PoseSensorConfig)
-        self.pose_std = (pose_cfg.position_std, pose_cfg.heading_std)
-        self.encoder_std = float(declare(
+        encoder_std = float(declare(
             self, "articulation_std", float(suite.config("articulation").std),
             "Encoder noise std [rad] (JointState has no covariance); default: the scenario's sensor."))
-        self.speed_std = float(suite.config("speed").std)
-        self.gyro_std = float(suite.config("gyro").std)
+        self._parse = sensor_parsers(suite, encoder_std)
         self.sensor_kinds = list(suite.sensors)
         self.period_ns = tick_stamp_ns(1, scenario.control_period)
         self.loop = EstimatorLoop(self.params, config, prior_from_scenario(scenario), self.period_ns,
@@ -156,19 +146,17 @@ class EstimatorNode(ArtvehNode):
         self._answer_ready()
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        self._measurement("pose", msg, pose_measurement(msg, *self.pose_std),
-                          "a pose with NaN/inf or a bad covariance")
+        self._measurement("pose", msg, self._parse["pose"](msg), "a pose with NaN/inf or a bad covariance")
 
     def _on_encoder(self, msg: JointState) -> None:
-        self._measurement("articulation", msg, articulation_measurement(msg, self.encoder_std),
+        self._measurement("articulation", msg, self._parse["articulation"](msg),
                           "an encoder reading without a finite 'articulation' position")
 
     def _on_speed(self, msg: TwistWithCovarianceStamped) -> None:
-        self._measurement("speed", msg, speed_measurement(msg, self.speed_std), "a speed with NaN/inf")
+        self._measurement("speed", msg, self._parse["speed"](msg), "a speed with NaN/inf")
 
     def _on_imu(self, msg: Imu) -> None:
-        self._measurement("gyro", msg, gyro_measurement(msg, self.gyro_std),
-                          "an IMU message without a finite yaw rate")
+        self._measurement("gyro", msg, self._parse["gyro"](msg), "an IMU message without a finite yaw rate")
 
     def _on_command(self, msg: JointState) -> None:
         cmd = self.checked(command_rate(msg), "a command without a finite 'articulation' velocity")

@@ -24,6 +24,7 @@ standard deviation (the sensor's configured one); every variance is at least
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,7 @@ from artveh_model.stamps import stamp_to_ns, yaw_of
 from .measurements import VARIANCE_FLOOR, Measurement
 
 __all__ = ["pose_measurement", "articulation_measurement", "speed_measurement", "gyro_measurement",
-           "command_rate"]
+           "command_rate", "sensor_parsers"]
 
 _POSE_AXES = (0, 1, 5)  # x, y, yaw in the 6x6 (x, y, z, rot x, rot y, rot z) covariance
 
@@ -122,3 +123,24 @@ def command_rate(msg: Any) -> tuple[int, float] | None:
     except (ValueError, IndexError, AttributeError, TypeError):
         return None
     return (stamp, rate) if math.isfinite(rate) else None
+
+
+def sensor_parsers(suite: Any, articulation_std: float | None = None) -> dict[str, Callable[[Any], Measurement | None]]:
+    """Each sensor kind's parser (``pose``, ``articulation``, ``speed``, ``gyro``) with the
+    stated stds of ``suite`` (an :class:`artveh_sim.sensors.SensorSuite`) as the defaults: what
+    the estimator node reads its messages with, and the core engine its readings.
+
+    Args:
+        suite: The scenario's sensors (every kind has a config, enabled or not).
+        articulation_std: The encoder's std [rad] in place of the suite's (the node's parameter).
+    """
+    pose = suite.config("pose")
+    p_std, h_std = float(pose.position_std), float(pose.heading_std)
+    enc = float(suite.config("articulation").std) if articulation_std is None else float(articulation_std)
+    spd, gyro = float(suite.config("speed").std), float(suite.config("gyro").std)
+    return {
+        "pose": lambda msg: pose_measurement(msg, p_std, h_std),
+        "articulation": lambda msg: articulation_measurement(msg, enc),
+        "speed": lambda msg: speed_measurement(msg, spd),
+        "gyro": lambda msg: gyro_measurement(msg, gyro),
+    }

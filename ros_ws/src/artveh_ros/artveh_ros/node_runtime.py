@@ -91,6 +91,26 @@ _PR_SET_PDEATHSIG = 1
 T = TypeVar("T")
 
 
+class WaitNotice:
+    """Says once what a node still waits for, when it has waited :data:`WAIT_LOG_S` (wall time)."""
+
+    def __init__(self, logger: Any, prefix: str) -> None:
+        self._logger = logger
+        self._prefix = prefix
+        self._since: float | None = None
+        self._told = False
+
+    def update(self, missing: Sequence[str]) -> None:
+        """Note what is still missing now (nothing: the wait is over, no log)."""
+        if not missing or self._told:
+            return
+        now = time.monotonic()
+        self._since = now if self._since is None else self._since
+        if now - self._since > WAIT_LOG_S:
+            self._told = True
+            self._logger.info(f"{self._prefix}{', '.join(missing)}")
+
+
 class ArtvehNode(Node):
     """The base of every artveh node: lean endpoints and one way to reject an input.
 
@@ -311,19 +331,17 @@ class LockstepNode(ArtvehNode):
         if not missing():
             subscribe()
             return
-        since = time.monotonic()
-        told = False
+        notice = WaitNotice(self.get_logger(), "not subscribing to the odometry yet: waiting for ")
+        notice.update(missing())
 
         def check() -> None:
-            nonlocal told
             waiting = missing()
             if not waiting:
                 timer.cancel()
                 self.destroy_timer(timer)
                 subscribe()
-            elif not told and time.monotonic() - since > WAIT_LOG_S:
-                told = True
-                self.get_logger().info(f"not subscribing to the odometry yet: waiting for {', '.join(waiting)}")
+            else:
+                notice.update(waiting)
 
         timer = self.create_timer(0.02, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -29,7 +29,7 @@ each stamped with its own sample time, on ``sensors/pose`` (PoseWithCovarianceSt
 (TwistWithCovarianceStamped, frame ``front_body``, linear.x) and ``sensors/imu`` (Imu, frame
 ``front_body``, angular_velocity.z; orientation and linear acceleration absent: covariance
 element 0 = -1, REP 145). Covariances: the sensor's stated variance; the dimensions it does
-not measure get :data:`UNMEASURED_VARIANCE`. A scenario without sensors creates none of
+not measure get :data:`artveh_sim.sensor_messages.UNMEASURED_VARIANCE`. A scenario without sensors creates none of
 these publishers. The truth stays on ``vehicle/*``.
 """
 
@@ -61,17 +61,14 @@ from artveh_model.errors import ArtvehError
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
 from artveh_ros.conversions import diagnostic_array, relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, WAIT_LOG_S, ArtvehNode, declare, run_node
+from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, ArtvehNode, WaitNotice, declare, run_node
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
-from artveh_sim.sensors import PoseReading, Reading
+from artveh_sim.sensor_messages import sensor_message
 from artveh_sim.world_markers import world_markers
 
 # Topics the lockstep can wait for (the per-tick outputs of nodes off the command's path).
 _GATE_TYPES = {"/scan": LaserScan, "/planner/status": DiagnosticArray, "/estimator/odom": Odometry}
-#: Variance of the dimensions a sensor does not measure (z, roll, pitch of the pose; the
-#: speed sensor's other twist components; the gyro's x and y rates).
-UNMEASURED_VARIANCE = 1e6
 
 
 class PlantNode(ArtvehNode):
@@ -141,9 +138,8 @@ class PlantNode(ArtvehNode):
         self.create_subscription(Empty, "plant/start", self._on_start, LATCHED_QOS)
 
         self.started = False
-        self._waiting_since = 0.0
         self._ready_since: float | None = None  # since when tick 0 could be published
-        self._told_missing = False
+        self._input_notice = WaitNotice(self.get_logger(), "tick 0 waits for a publisher of ")
         self.start_requested = bool(autostart)
         self.latest_cmd: float | None = None
         self.latest_cmd_wall = 0.0
@@ -273,11 +269,7 @@ class PlantNode(ArtvehNode):
         if self.realtime:
             return True
         missing = [t for t, sub in self._lockstep_inputs.items() if sub.get_publisher_count() < 1]
-        if missing and not self._told_missing:
-            self._waiting_since = self._waiting_since or time.monotonic()
-            if time.monotonic() - self._waiting_since > WAIT_LOG_S:
-                self._told_missing = True
-                self.get_logger().info(f"tick 0 waits for a publisher of {', '.join(missing)}")
+        self._input_notice.update(missing)
         return not missing
 
     def _realtime_tick(self) -> None:
@@ -306,7 +298,7 @@ class PlantNode(ArtvehNode):
         stamp = set_stamp(Time(), m.stamp_ns)
         self.pub_clock.publish(Clock(clock=stamp))
         for r in self.sim.readings:
-            self.pub_sensors[r.kind].publish(_sensor_message(r))
+            self.pub_sensors[r.kind].publish(sensor_message(r))
 
         slip = Vector3Stamped()
         slip.header.stamp, slip.header.frame_id = stamp, "front_body"
@@ -354,40 +346,6 @@ class PlantNode(ArtvehNode):
         if self.last_rejection:
             values["last_rejection"] = self.last_rejection
         return diagnostic_array(stamp, PLANT, values, level=level, message=message, hardware_id="artveh_sim")
-
-
-def _sensor_message(r: Reading) -> PoseWithCovarianceStamped | JointState | TwistWithCovarianceStamped | Imu:
-    """The standard message of a sensor reading (module docstring), stamped with its sample time."""
-    stamp = set_stamp(Time(), r.stamp_ns)
-    big = UNMEASURED_VARIANCE
-    if isinstance(r, PoseReading):
-        pose = PoseWithCovarianceStamped()
-        pose.header.stamp, pose.header.frame_id = stamp, "map"
-        pose.pose.pose.position.x, pose.pose.pose.position.y = r.x, r.y
-        set_yaw(pose.pose.pose.orientation, r.yaw)
-        p2, h2 = r.position_std ** 2, r.heading_std ** 2
-        pose.pose.covariance = [p2 if i == 0 or i == 7 else h2 if i == 35 else big if i in (14, 21, 28) else 0.0
-                                for i in range(36)]
-        return pose
-    var = r.std ** 2
-    if r.kind == "articulation":
-        joint = JointState()
-        joint.header.stamp = stamp
-        joint.name, joint.position = ["articulation"], [r.value]
-        return joint
-    if r.kind == "speed":
-        twist = TwistWithCovarianceStamped()
-        twist.header.stamp, twist.header.frame_id = stamp, "front_body"
-        twist.twist.twist.linear.x = r.value
-        twist.twist.covariance = [var if i == 0 else big if i % 7 == 0 else 0.0 for i in range(36)]
-        return twist
-    imu = Imu()
-    imu.header.stamp, imu.header.frame_id = stamp, "front_body"
-    imu.orientation_covariance[0] = -1.0
-    imu.linear_acceleration_covariance[0] = -1.0
-    imu.angular_velocity.z = r.value
-    imu.angular_velocity_covariance = [big, 0.0, 0.0, 0.0, big, 0.0, 0.0, 0.0, var]
-    return imu
 
 
 def main(args: list[str] | None = None) -> None:
