@@ -103,10 +103,20 @@ def _run_one(family: str, seed: int, fidelity: str, planner: dict[str, Any], gra
     try:
         return _run_arena(family, seed, fidelity, planner, graph, no_reference, tmp)
     except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others' figures
-        return {"family": family, "seed": seed, "ending": "error", "reason": f"{type(exc).__name__}: {exc}",
-                "goal_time_s": None, "path_m": None, "reference_m": None, "reference_status": "",
-                "ratio": None, "first_collision_s": None, "min_clearance_m": None, "replans": None,
-                "update_s": [], "escape_s": [], "wall_s": None}
+        return _row(family, seed, "error", f"{type(exc).__name__}: {exc}")
+
+
+def _row(family: str, seed: int, ending: str, reason: str, **figures: Any) -> dict[str, Any]:
+    """One arena's row: every figure key, unknown ones None (or empty) unless given."""
+    row: dict[str, Any] = {"family": family, "seed": seed, "ending": ending, "reason": reason,
+                           "goal_time_s": None, "path_m": None, "reference_m": None, "reference_status": "",
+                           "ratio": None, "first_collision_s": None, "min_clearance_m": None, "replans": None,
+                           "update_s": [], "escape_s": [], "wall_s": None}
+    unknown = figures.keys() - row.keys()
+    if unknown:
+        raise KeyError(f"not a figure of a navigation row: {sorted(unknown)}")
+    row.update(figures)
+    return row
 
 
 def _arena_data(family: str, seed: int, fidelity: str, planner: dict[str, Any]) -> dict[str, Any]:
@@ -138,13 +148,13 @@ def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], g
     m = r["metrics"]
     ref, ref_status = (None, "skipped") if no_reference else _reference(sc)
     ending = _ending(m)
-    return {"family": family, "seed": seed, "ending": ending, "reason": r["reason"],
-            "goal_time_s": m.get("goal_time_s"), "path_m": m.get("nav_path_length_m"),
-            "reference_m": ref, "reference_status": ref_status,
-            "ratio": (m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
-            "first_collision_s": m.get("first_collision_s"), "min_clearance_m": m.get("min_clearance_m"),
-            "replans": m.get("replan_counts"), "update_s": r["update_s"], "escape_s": r["escape_s"],
-            "wall_s": round(time.perf_counter() - t0, 1)}
+    return _row(family, seed, ending, r["reason"],
+                goal_time_s=m.get("goal_time_s"), path_m=m.get("nav_path_length_m"),
+                reference_m=ref, reference_status=ref_status,
+                ratio=(m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
+                first_collision_s=m.get("first_collision_s"), min_clearance_m=m.get("min_clearance_m"),
+                replans=m.get("replan_counts"), update_s=r["update_s"], escape_s=r["escape_s"],
+                wall_s=round(time.perf_counter() - t0, 1))
 
 
 def _report(row: dict[str, Any]) -> dict[str, Any]:

@@ -166,6 +166,12 @@ def _lease_free(domain: int) -> bool:
         return True
 
 
+def _live_data_chunks(bag: Path) -> int:
+    """Data chunks flushed so far to the MCAP file of a bag being recorded (0 before it exists)."""
+    files = sorted(bag.glob("*.mcap"))
+    return len(_data_chunks(files[0])) if files else 0
+
+
 def _data_chunks(mcap: Path) -> list[tuple[int, int]]:
     """(start, end) byte offsets of the chunks that hold messages of t > 0 (the first chunks
     hold the schema and channel definitions, whose loss would orphan every later message)."""
@@ -362,7 +368,10 @@ def test_a_killed_recorders_bag_and_a_damaged_bag_are_read(tmp_path: Path) -> No
     scenario = _shortened(tmp_path, "paper_c_circle_switching", 300.0)
     out = tmp_path / "run"
     proc = _start_run(scenario, out)
-    _wait(lambda: (_summary(out) or {}).get("sim_time", 0) > 20.0, 180, "20 s of simulation", proc)
+    # 20 s of simulation, and at least 3 flushed data chunks for the flipped-byte case below:
+    # chunks follow the recorder's wall-time flushes, so 20 s of simulation alone can be fewer
+    _wait(lambda: (_summary(out) or {}).get("sim_time", 0) > 20.0 and _live_data_chunks(out) >= 3, 180,
+          "20 s of simulation in 3 flushed chunks", proc)
     recorder = [p for p in _children(proc.pid) if "__node:=recorder" in Path(f"/proc/{p}/cmdline").read_text()]
     assert len(recorder) == 1
     os.kill(recorder[0], signal.SIGKILL)

@@ -367,10 +367,10 @@ class CondensedMpc(MpcBackend):
         # [A w - l; u - A w] = free_map x0 + free_c (>= 0 everywhere: it is the optimum)
         kw = -np.linalg.solve(h, mq)
         aw = a[:, :nc] @ kw
-        self._free_map = np.vstack([aw - mm[nz : nz + m], mm[nz + m :] - aw])
+        free_map = np.vstack([aw - mm[nz : nz + m], mm[nz + m :] - aw])
         self._free_c = np.concatenate([-c[nz : nz + m], c[nz + m :]])
-        # the same optimum's plan [u_plan; x_pred] from x0 and its margins, in one product per tick
-        self._uncon_map = np.vstack([self._free_map, self._out[:, :nc] @ kw + self._out[:, nc:]])
+        # the margins and the same optimum's plan [u_plan; x_pred] from x0, in one product per tick
+        self._uncon_map = np.vstack([free_map, self._out[:, :nc] @ kw + self._out[:, nc:]])
         self._gain = (tx[0] + t[0] @ kw).copy()
 
     # ------------------------------------------------------------------ properties
