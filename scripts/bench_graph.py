@@ -30,7 +30,9 @@ run with the same graph run by another, bootstrapped checkout (an older commit, 
 checkout's own shipped scenario of the same name cut to the same duration, and prints the
 ratio of the medians: the same-sitting comparison with the code as it was (issue 13's "2x
 today's real-time factor"). CPU per tick is then the processes' whole CPU (older checkouts
-print no spin-loop CPU).
+print no spin-loop CPU). ``--compose both`` alternates each run with the answering nodes in
+separate processes and in one container (``run_scenario --compose``) and prints the ratio;
+``--compose on`` runs this checkout composed (also against ``--baseline``).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
@@ -39,7 +41,7 @@ compare figures of one sitting (``--repeat`` runs each graph several times back 
 
     scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
                            [--viz off|on|both] [--viz-watch all|layout|none] [--viz-client normal|idle]
-                           [--baseline DIR] [--out DIR]
+                           [--compose off|on|both] [--baseline DIR] [--out DIR]
 """
 from __future__ import annotations
 
@@ -62,6 +64,7 @@ GRAPHS = (("open loop", "paper_a_scurve_slip10"), ("path following", "paper_c_ci
 KEYS = {"open": "open loop", "path": "path following", "nav": "navigation"}
 SPINS = ("waitset", "executor")
 VIZ = ("off", "on")
+COMPOSE = ("off", "on")
 
 
 def _scenario(name: str, duration: float, out: Path, root: Path = artveh_env.ROOT, prefix: str = "") -> Path:
@@ -144,12 +147,12 @@ def _baseline_env() -> dict[str, str]:
 
 
 def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
-         watch: str = "all", client: str = "normal", baseline: Path | None = None) -> dict:
+         watch: str = "all", client: str = "normal", baseline: Path | None = None, compose: bool = False) -> dict:
     from artveh_bringup.executables import executable_command
     from artveh_bringup.outcome import EXIT_COLLISION
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
-    args = [str(scenario), "--out", str(out), "--quiet", *extra]
+    args = [str(scenario), "--out", str(out), "--quiet", *extra, *(["--compose"] if compose else [])]
     if baseline is None:
         cmd = executable_command("artveh_bringup", "run_scenario", args)
         env = dict(os.environ, ARTVEH_SPIN_STATS="1")
@@ -173,7 +176,8 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
     spin_cpu = {n: 1e3 * c / ticks for n, c in sorted(_spin_cpu(out / "logs").items())}
     msgs = sum(s["messages"].values()) / ticks
     return {"graph": label, "checkout": "this" if baseline is None else "baseline",
-            "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "viz": VIZ[viz], "viz_watch": watch,
+            "spin": spin or env.get("ARTVEH_SPIN") or SPINS[0], "compose": COMPOSE[compose],
+            "viz": VIZ[viz], "viz_watch": watch,
             "viz_client": client, "viz_messages": seen, "client_cpu_ms_per_tick": 1e3 * client_cpu / ticks,
             "rtf": s["real_time_factor"], "outcome": s.get("outcome"),
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
@@ -233,6 +237,9 @@ def main() -> int:
                         help="alternate every run with the same graph run by the bootstrapped checkout DIR "
                              "(an older commit: git worktree add DIR REV && DIR/scripts/bootstrap) on its "
                              "own shipped scenario; print the ratio")
+    parser.add_argument("--compose", choices=(*COMPOSE, "both"), default="off",
+                        help="the answering nodes in one container (run_scenario --compose); both: alternate, "
+                             "print ratios")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
@@ -243,14 +250,15 @@ def main() -> int:
             parser.error(f"--baseline: {args.baseline} is not an artveh checkout (no scripts/run_scenario.py)")
         if not (args.baseline / "ros_ws" / "install").is_dir():
             parser.error(f"--baseline: {args.baseline} is not built; run {args.baseline}/scripts/bootstrap")
-        if args.spin == "both" or args.viz != "off":
-            parser.error("--baseline compares checkouts: not with --spin both or --viz")
+        if args.spin == "both" or args.viz != "off" or args.compose == "both":
+            parser.error("--baseline compares checkouts: not with --spin both, --compose both or --viz")
     keys = [k.strip() for k in args.graphs.split(",") if k.strip()]
     if not keys or any(k not in KEYS for k in keys):
         parser.error(f"--graphs: keys among {', '.join(KEYS)}")
     wanted = {KEYS[k] for k in keys}
     spins: tuple[str | None, ...] = SPINS if args.spin == "both" else (args.spin,)
     vizs: tuple[bool, ...] = (False, True) if args.viz == "both" else (args.viz == "on",)
+    composes: tuple[bool, ...] = (False, True) if args.compose == "both" else (args.compose == "on",)
     checkouts: tuple[Path | None, ...] = (None, args.baseline) if args.baseline is not None else (None,)
     base = args.out or Path(tempfile.mkdtemp(prefix="bench_graph_"))
     base.mkdir(parents=True, exist_ok=True)
@@ -261,16 +269,18 @@ def main() -> int:
         scenario = _scenario(name, args.duration, base)
         theirs = scenario if args.baseline is None else _scenario(name, args.duration, base, args.baseline, "baseline-")
         for k in range(args.repeat):
-            for spin, viz, checkout in [(s, v, c) for s in spins for v in vizs for c in checkouts]:
+            for spin, viz, composed, checkout in [(s, v, c, b) for s in spins for v in vizs for c in composes
+                                                  for b in checkouts]:
                 tag = "" if checkout is None else "baseline-"
                 row = _run(label, theirs if checkout is not None else scenario,
-                           base / f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-{k}", spin, viz,
-                           args.viz_watch, args.viz_client, checkout)
+                           base / f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-compose{COMPOSE[composed]}-{k}",
+                           spin, viz, args.viz_watch, args.viz_client, checkout, composed and checkout is None)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
                 shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "
                          f"{row['client_cpu_ms_per_tick']:.2f} ms)") if args.viz != "off" else ""
                 which = f" {row['checkout']:8s}" if args.baseline is not None else ""
+                which += f" compose {row['compose']:3s}" if args.compose != "off" else ""
                 print(f"{label:15s}{which} {row['spin']:8s}{shown} RTF {row['rtf']:6.1f}x  CPU/tick "
                       f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
                       f"msgs/tick {row['messages_per_tick']:5.1f}  "
@@ -280,6 +290,8 @@ def main() -> int:
             _compare(label, mine, "spin", SPINS)
         if len(vizs) > 1:
             _compare(label, mine, "viz", VIZ)
+        if len(composes) > 1:  # the container's spin loop is one: compare whole processes
+            _compare(label, mine, "compose", COMPOSE[::-1], cpu="cpu_ms_per_tick_total")
         if len(checkouts) > 1:  # the baseline's nodes print no spin-loop CPU: whole processes
             _compare(label, mine, "checkout", ("this", "baseline"), cpu="cpu_ms_per_tick_total")
     (base / "bench_graph.json").write_text(json.dumps(rows, indent=1))

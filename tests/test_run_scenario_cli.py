@@ -54,6 +54,19 @@ def test_negative_seed_is_refused(tmp_path):
     assert p.returncode == 2 and "--seed" in p.stderr
 
 
+@pytest.mark.parametrize("nodes, says", [
+    ("recorder,mpc", "--compose: cannot compose recorder (composable nodes: plant, range_sensor"),
+    ("mpc", "--compose: a container needs at least two nodes"),
+])
+def test_bad_compose_nodes_are_refused(tmp_path, nodes, says):
+    p = run_cli("run_scenario.py", "paper_a_scurve_slip10", "--compose-nodes", nodes, "--out", str(tmp_path / "o"),
+                timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("[bootstrap]")]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {says}"), p.stderr
+    assert not (tmp_path / "o").exists()
+
+
 def test_contract_docs_are_current():
     """docs/scenario-schema.md and docs/diagnostics.md are what scripts/contract_docs.py generates."""
     p = run_cli("contract_docs.py", "--check", timeout=120)

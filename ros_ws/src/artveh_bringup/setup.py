@@ -28,6 +28,7 @@ setup(
             'reproduce_thesis = artveh_bringup.reproduce_cli:main',
             'sweep = artveh_bringup.sweep:main',
             'viz_bridge = artveh_bringup.viz_bridge:main',
+            'container = artveh_bringup.container:main',
         ],
     },
 )

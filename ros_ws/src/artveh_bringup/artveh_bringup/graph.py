@@ -15,7 +15,8 @@ from typing import Any
 from artveh_sim.bag.topics import published_by
 from artveh_sim.bag.topics import topic as topic_spec
 
-__all__ = ["NodeSpec", "graph_for", "readiness", "recorded_outputs", "required_publishers", "ros_args", "ros_value"]
+__all__ = ["COMPOSED", "NodeSpec", "check_compose", "composable_names", "compose", "graph_for", "readiness",
+           "recorded_outputs", "required_publishers", "ros_args", "ros_value"]
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,8 @@ class NodeSpec:
     ``remaps``: topic remappings (relative names, ``vehicle/odom`` -> ``estimator/odom``);
     ``optional_outputs``: the optional topics of the table (``TopicSpec.optional``) the node
     publishes in this graph; ``params_files``: ROS 2 parameter files (``--params-file``, after
-    the ``-p`` parameters, so that their values win: ``run_scenario.py --params``).
+    the ``-p`` parameters, so that their values win: ``run_scenario.py --params``);
+    ``members``: a container's nodes (:func:`compose`; the container itself has no parameters).
     """
 
     name: str
@@ -35,6 +37,7 @@ class NodeSpec:
     remaps: dict[str, str] = field(default_factory=dict)
     optional_outputs: tuple[str, ...] = ()
     params_files: tuple[str, ...] = ()
+    members: tuple[NodeSpec, ...] = ()
 
 
 def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
@@ -114,7 +117,12 @@ def ros_value(v: object) -> str:
 
 
 def ros_args(spec: NodeSpec) -> list[str]:
-    """The node's ``--ros-args``: its name (``__node``) and every parameter."""
+    """The node's ``--ros-args``: its name (``__node``) and every parameter; for a container,
+    its members each with theirs (:func:`artveh_bringup.container.container_args`)."""
+    if spec.members:
+        from .container import container_args
+
+        return container_args([(f"{m.package}/{m.executable}", ros_args(m)) for m in spec.members])
     args = ["--ros-args", "-r", f"__node:={spec.name}"]
     for src, dst in spec.remaps.items():
         args += ["-r", f"{src}:={dst}"]
@@ -123,6 +131,52 @@ def ros_args(spec: NodeSpec) -> list[str]:
     for f in spec.params_files:
         args += ["--params-file", f]
     return args
+
+
+#: The nodes ``run_scenario.py --compose`` puts in one container: every node that answers the
+#: plant's ticks. The plant stays apart (it publishes what only the recorder reads while the
+#: others answer: in parallel on a second core) and so does the recorder (its own work, off
+#: the critical path).
+COMPOSED = ("range_sensor", "planner", "converter", "estimator", "mpc")
+
+
+def composable_names() -> tuple[str, ...]:
+    """The node names a container can hold (those of :data:`artveh_bringup.container.COMPOSABLE`)."""
+    from .container import COMPOSABLE
+
+    return tuple(key.split("/")[1] for key in COMPOSABLE)
+
+
+def check_compose(names: Collection[str]) -> None:
+    """Raise ValueError (one line) unless ``names`` are composable node names, at least two."""
+    allowed = composable_names()
+    bad = [n for n in names if n not in allowed]
+    if bad:
+        raise ValueError(f"cannot compose {', '.join(bad)} (composable nodes: {', '.join(allowed)})")
+    if len(set(names)) < 2:
+        raise ValueError("a container needs at least two nodes")
+
+
+def compose(nodes: Sequence[NodeSpec], names: Collection[str] = COMPOSED) -> list[NodeSpec]:
+    """The processes that run ``nodes`` with those named in ``names`` in one container
+    (``artveh_bringup container``, named ``container``, where the first of them was started).
+
+    The nodes themselves (their ROS names, parameters, topics) are unchanged: readiness and
+    the topic table still read ``nodes``; only the processes differ. Names of nodes this
+    graph does not have are ignored (an open-loop graph has no planner); fewer than two
+    nodes to compose: ``nodes`` as they are. Check ``names`` first (:func:`check_compose`).
+    """
+    inside = [n for n in nodes if n.name in names]
+    if len(inside) < 2:
+        return list(nodes)
+    container = NodeSpec("container", "artveh_bringup", "container", members=tuple(inside))
+    out: list[NodeSpec] = []
+    for n in nodes:
+        if n is inside[0]:
+            out.append(container)
+        elif n.name not in names:
+            out.append(n)
+    return out
 
 
 def required_publishers(nodes: Sequence[NodeSpec]) -> dict[str, list[str]]:

@@ -1,6 +1,7 @@
 """The command line of one run: ``ros2 run artveh_bringup run_scenario`` (and ``scripts/run_scenario.py``).
 
     run_scenario SCENARIO [--out DIR] [--seed N] [--realtime] [--quiet] [--params FILE]
+                 [--compose | --compose-nodes NODES]
                  [--viz [--viz-port P] [--viz-host H]]
 
 Exit codes: 0 the run completed without a collision (summary.json says how it ended), 2 invalid
@@ -16,6 +17,7 @@ import tempfile
 from pathlib import Path
 
 from .errors import EXIT_INTERRUPTED, EXIT_NODE_FAILED, RunError
+from .graph import COMPOSED, composable_names
 from .runner import run
 from .scenario_files import DEFAULT_SCENARIO, available_scenarios
 from .viz_options import DEFAULT_HOST, DEFAULT_PORT, is_loopback
@@ -41,6 +43,13 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
     p.add_argument("--params", type=Path, metavar="FILE",
                    help="ROS 2 parameter file (node names or /** -> ros__parameters) passed to every node; "
                         "its values override the run's own (example: share/artveh_bringup/params/)")
+    p.add_argument("--compose", action="store_true",
+                   help=f"run the nodes that answer the plant's ticks ({', '.join(COMPOSED)}; those the "
+                        "graph has) in one process, a container: the same nodes and topics, less CPU per "
+                        "tick; node_cpu_seconds then names the container")
+    p.add_argument("--compose-nodes", metavar="NODES",
+                   help="--compose with these nodes instead (comma-separated, at least two, among "
+                        f"{', '.join(composable_names())})")
     p.add_argument("--viz", action="store_true",
                    help="serve a live view for Foxglove (viz_bridge node, Foxglove WebSocket protocol)")
     p.add_argument("--viz-port", type=_port, default=DEFAULT_PORT, metavar="P",
@@ -49,6 +58,13 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
                    help=f"address the live view binds (default {DEFAULT_HOST}, this machine only; "
                         "anything else serves the graph to the network, with a warning)")
     return p
+
+
+def _compose(args: argparse.Namespace) -> list[str] | None:
+    """The nodes to run in one container (None: a process per node)."""
+    if args.compose_nodes is not None:
+        return [n.strip() for n in args.compose_nodes.split(",") if n.strip()]
+    return list(COMPOSED) if args.compose else None
 
 
 def _port(text: str) -> int:
@@ -89,7 +105,8 @@ def _main(args: argparse.Namespace, project_root: Path | None) -> int:
     try:
         result = run(args.scenario, args.out, args.seed, args.realtime, None if args.quiet else say,
                      runs_root=root / "runs", params_file=args.params,
-                     viz_port=args.viz_port if args.viz else None, viz_host=args.viz_host)
+                     viz_port=args.viz_port if args.viz else None, viz_host=args.viz_host,
+                     compose=_compose(args))
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.code

@@ -31,7 +31,8 @@ import yaml
 
 from .domains import lease_domain_id
 from .errors import EXIT_INVALID, EXIT_NODE_FAILED, EXIT_TERMINATED, RunError
-from .graph import NodeSpec, graph_for
+from .graph import NodeSpec, check_compose, graph_for
+from .graph import compose as compose_nodes
 from .monitor import GraphMonitor
 from .outcome import FAILED, Ending, NodeDeath, Observation, Outcome, check, conclude
 from .processes import NodeProcesses
@@ -214,7 +215,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         realtime: bool = False, progress: Callable[[str], None] | None = None,
         connect_timeout: float = 60.0, stall_timeout: float = 60.0, runs_root: Path | None = None,
         *, params_file: Path | None = None, viz_port: int | None = None,
-        viz_host: str = "127.0.0.1") -> RunResult:
+        viz_host: str = "127.0.0.1", compose: Sequence[str] | None = None) -> RunResult:
     """Run one scenario end to end and record it.
 
     Args:
@@ -232,6 +233,10 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         viz_port: serve the live view for Foxglove on this port (the ``viz_bridge`` node
             joins the graph); None: no live view.
         viz_host: the address the live view binds (default this machine only).
+        compose: run the nodes of these names in one process, a container
+            (:func:`artveh_bringup.graph.compose`; names this graph lacks are ignored): the
+            same nodes and topics, less CPU per tick; checked first (code 2). None: a
+            process per node.
 
     Returns:
         The result; its ``exit_code`` is 0 when the run completed (the summary says how).
@@ -243,6 +248,11 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
     from .params_files import check_params_file, unknown_nodes
 
     overrides = check_params_file(params_file) if params_file is not None else None
+    if compose is not None:
+        try:
+            check_compose(compose)
+        except ValueError as exc:
+            raise RunError(f"--compose: {exc}", EXIT_INVALID) from None
     if viz_port is not None:
         _check_bind(viz_host, viz_port)
     prep = _prepare(scenario_arg, out_dir, seed, runs_root if runs_root is not None else Path.cwd() / "runs")
@@ -267,6 +277,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         for name in unknown_nodes(overrides, [n.name for n in nodes]):
             say(f"warning: --params: no node {name} in this graph (nodes: {', '.join(n.name for n in nodes)})")
         nodes = [replace(n, params_files=(str(Path(params_file).resolve()),)) for n in nodes]
+    started = compose_nodes(nodes, compose) if compose else nodes  # the processes; `nodes` stays the ROS graph
     procs = NodeProcesses(prep.logs, env, keep_fds=[lease.fileno()], on_start=lambda name, pid: lease.record(pid, name))
     monitor: GraphMonitor | None = None
     ending: Ending | None = None
@@ -294,7 +305,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             f"{'realtime' if realtime else 'lockstep'}")
         if viz_port is not None:
             say(f"live view: ws://{viz_host}:{viz_port} (Foxglove: Open connection, Foxglove WebSocket)")
-        for spec in nodes:
+        for spec in started:
             stop.check()
             procs.start(spec)
         # The monitor's middleware threads start only now: every node was forked before them.
@@ -326,7 +337,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             wall_run = time.monotonic() - run_start
             cpu = procs.cpu_seconds()
             first = () if connected else (signal.SIGTERM, signal.SIGKILL)
-            others = [n.name for n in nodes if n.name != "recorder"]
+            others = [n.name for n in started if n.name != "recorder"]
             codes = procs.stop(others, grace=STOP_GRACE_S, **({"signals": first} if first else {}))
             codes.update(procs.stop(["recorder"], grace=RECORDER_STOP_GRACE_S, **({"signals": first} if first else {})))
             procs.close_logs()

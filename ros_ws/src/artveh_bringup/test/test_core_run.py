@@ -9,6 +9,7 @@ counts of topics only the graph publishes).
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -93,9 +94,9 @@ def test_seed_changes_the_scan_noise_only_through_the_planner() -> None:
     assert a.columns["odom"] != b.columns["odom"]  # noisy scans steer the planner differently
 
 
-def _graph_run(scenario: Path, out: Path) -> Path:
+def _graph_run(scenario: Path, out: Path, *extra: str) -> Path:
     p = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out", str(out),
-                        "--quiet"], capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL,
+                        "--quiet", *extra], capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL,
                        env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
     # 4: the run ended or went on after a collision (a result: the thesis' Paper D steps touch)
     assert p.returncode in (0, 4), p.stderr[-2000:]
@@ -104,16 +105,22 @@ def _graph_run(scenario: Path, out: Path) -> Path:
 
 @pytest.mark.graph
 @pytest.mark.slow
-@pytest.mark.parametrize("base, changes", [
-    ("paper_c_circle_switching", {"duration": 120.0}),
-    ("paper_d_fig7a", {"fidelity": "extended"}),
-    ("paper_d_fig7a", {"duration": 40.0}),  # the thesis' Paper D steps (the file's fidelity)
-    ("circle_estimated", {"duration": 30.0}),  # the converter and the MPC on the estimator's outputs
+@pytest.mark.parametrize("base, changes, extra", [
+    ("paper_c_circle_switching", {"duration": 120.0}, ()),
+    ("paper_d_fig7a", {"fidelity": "extended"}, ()),
+    ("paper_d_fig7a", {"duration": 40.0}, ()),  # the thesis' Paper D steps (the file's fidelity)
+    ("circle_estimated", {"duration": 30.0}, ()),  # the converter and the MPC on the estimator's outputs
+    # the answering nodes in one container: the same nodes, so the same series
+    ("paper_d_fig7a", {"fidelity": "extended"}, ("--compose",)),
+    ("circle_estimated", {"duration": 30.0}, ("--compose",)),
 ])
-def test_core_equals_graph(tmp_path: Path, base: str, changes: dict) -> None:
+def test_core_equals_graph(tmp_path: Path, base: str, changes: dict, extra: tuple[str, ...]) -> None:
     path = tmp_path / f"{base}.yaml"
     path.write_text(yaml.safe_dump(shortened(base, **changes), sort_keys=False))
-    graph = load_run(_graph_run(path, tmp_path / "bag"))
+    graph = load_run(_graph_run(path, tmp_path / "bag", *extra))
+    if extra:  # and it ran composed
+        summary = json.loads((tmp_path / "bag" / "summary.json").read_text())
+        assert set(summary["node_cpu_seconds"]) == {"recorder", "container", "plant"}
     core = core_run_data(run_core(load_scenario(path)))
     for name in SERIES:
         g, c = getattr(graph, name), getattr(core, name)

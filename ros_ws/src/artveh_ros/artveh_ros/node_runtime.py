@@ -1,7 +1,8 @@
 """How every artveh node process runs: init, executor, clean shutdown, one-line errors.
 
-The node wrappers of all packages call :func:`run_node` from their ``main()``. The executor
-is single-threaded: every callback of a node is serialised, so a node's state needs no
+The node wrappers of all packages call :func:`run_node` from their ``main()``; the container
+(``artveh_bringup.container``, several nodes in one process) calls :func:`run_nodes`. The
+executor is single-threaded: every callback of a node is serialised, so a node's state needs no
 locks. By default it is :class:`artveh_ros.spin.WaitSetExecutor`, one persistent rclpy wait
 set with messages taken directly; ``ARTVEH_SPIN=executor`` selects rclpy's
 SingleThreadedExecutor (the earlier loop: the same callbacks in the same order;
@@ -435,10 +436,18 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             and :meth:`ArtvehNode.finish` runs (the recorder drains its queues there); a
             second signal cuts it short.
     """
+    run_nodes(name, [factory], args, graceful_stop=graceful_stop)
+
+
+def run_nodes(name: str, factories: Sequence[Callable[[], Node]], args: list[str] | None = None, *,
+              graceful_stop: bool = False) -> None:
+    """:func:`run_node` for several nodes in one process: one executor spins them all (a
+    container, ``artveh_bringup.container``); a factory's :class:`ArtvehError` is the
+    process's one-line error, the nodes built before it are destroyed."""
     _die_with_parent()
     stop = _StopSignals() if graceful_stop else None
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if stop else None)
-    node = None
+    nodes: list[Node] = []
     executor = None
     profiler = None
     spin_cpu0: float | None = None
@@ -446,8 +455,9 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         if stop is not None:
             stop.install()
         executor = make_executor()
-        node = factory()
-        executor.add_node(node)
+        for factory in factories:
+            nodes.append(factory())
+            executor.add_node(nodes[-1])
         # Start-up objects (modules, the node, its scenario) live as long as the process: frozen,
         # the cyclic collector's full passes scan only what the run allocates.
         gc.collect()
@@ -458,7 +468,8 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             profiler = cProfile.Profile(time.process_time)  # CPU seconds, not wall
             profiler.enable()
         spin_cpu0 = time.process_time()
-        period = getattr(node, "spin_period", None)
+        periods = [p for p in (getattr(n, "spin_period", None) for n in nodes) if p]
+        period = min(periods) if periods else None
         if stop is None and period:
             while rclpy.ok():
                 executor.spin_once(timeout_sec=period)
@@ -468,8 +479,9 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
         else:
             while rclpy.ok() and not stop.requested:
                 executor.spin_once(timeout_sec=0.1)
-            if isinstance(node, ArtvehNode):
-                node.finish(executor)
+            for node in nodes:
+                if isinstance(node, ArtvehNode):
+                    node.finish(executor)
     except ArtvehError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr, flush=True)
         raise SystemExit(EXIT_INVALID) from None
@@ -491,7 +503,7 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
                 profiler.dump_stats(os.path.join(out, f"{name}-{os.getpid()}.prof"))
         if executor is not None:
             executor.shutdown()
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         if stop is not None:
             stop.restore()
