@@ -43,11 +43,12 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
     p.add_argument("--params", type=Path, metavar="FILE",
                    help="ROS 2 parameter file (node names or /** -> ros__parameters) passed to every node; "
                         "its values override the run's own (example: share/artveh_bringup/params/)")
-    p.add_argument("--compose", action="store_true",
+    together = p.add_mutually_exclusive_group()
+    together.add_argument("--compose", action="store_true",
                    help=f"run the nodes that answer the plant's ticks ({', '.join(COMPOSED)}; those the "
                         "graph has) in one process, a container: the same nodes and topics, less CPU per "
                         "tick; node_cpu_seconds then names the container")
-    p.add_argument("--compose-nodes", metavar="NODES",
+    together.add_argument("--compose-nodes", metavar="NODES",
                    help="--compose with these nodes instead (comma-separated, at least two, among "
                         f"{', '.join(composable_names())})")
     p.add_argument("--viz", action="store_true",

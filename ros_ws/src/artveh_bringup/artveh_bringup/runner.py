@@ -278,6 +278,12 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             say(f"warning: --params: no node {name} in this graph (nodes: {', '.join(n.name for n in nodes)})")
         nodes = [replace(n, params_files=(str(Path(params_file).resolve()),)) for n in nodes]
     started = compose_nodes(nodes, compose) if compose else nodes  # the processes; `nodes` stays the ROS graph
+    composed = any(n.members for n in started)
+    processes = {n.name: [m.name for m in n.members] or [n.name] for n in started} if composed else None
+    if compose and not composed:
+        present = [n.name for n in nodes if n.name in compose]
+        say(f"--compose: this graph has {', '.join(present) or 'none'} of {', '.join(compose)}: "
+            "no container, a process per node")
     procs = NodeProcesses(prep.logs, env, keep_fds=[lease.fileno()], on_start=lambda name, pid: lease.record(pid, name))
     monitor: GraphMonitor | None = None
     ending: Ending | None = None
@@ -292,7 +298,8 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         p = monitor.snapshot() if monitor is not None else Progress()
         return build_summary(scenario=scenario.name, scenario_file=prep.path, seed=scenario.seed, realtime=realtime,
                              outcome=outcome, progress=p, wall_time=wall, messages=bag_message_counts(prep.out_dir),
-                             exit_codes=codes, cpu_seconds=cpu, domain_id=lease.domain_id)
+                             exit_codes=codes, cpu_seconds=cpu, domain_id=lease.domain_id,
+                             processes=processes)
 
     def checkpoint() -> None:
         """The summary of a run still going on (what a killed orchestrator leaves)."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,8 @@ def _finite_or_none(x: float) -> float | None:
 
 def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bool, outcome: Outcome,
                   progress: Progress, wall_time: float, messages: Mapping[str, int],
-                  exit_codes: Mapping[str, int], cpu_seconds: Mapping[str, float], domain_id: int) -> dict[str, Any]:
+                  exit_codes: Mapping[str, int], cpu_seconds: Mapping[str, float], domain_id: int,
+                  processes: Mapping[str, Sequence[str]] | None = None) -> dict[str, Any]:
     """The content of ``summary.json``.
 
     Args:
@@ -56,9 +57,11 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         wall_time: Wall time of the run from the plant's start (from the first node's start
             when it never got that far) [s].
         messages: Messages per topic in the bag.
-        exit_codes: Exit code of every node.
-        cpu_seconds: CPU seconds of every node [s].
+        exit_codes: Exit code of every node (of every process: a container is one).
+        cpu_seconds: CPU seconds of every node (process) [s].
         domain_id: The run's ROS_DOMAIN_ID.
+        processes: Process name -> the ROS nodes it runs (``run_scenario --compose``: the
+            container's members); None: one process per node, each named as its node.
 
     Returns:
         The summary; ``failure`` names nodes that exited with an error at shutdown when
@@ -87,6 +90,7 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         "messages": dict(messages),
         "node_exit_codes": dict(exit_codes),
         "node_cpu_seconds": dict(cpu_seconds),
+        "processes": {k: list(v) for k, v in processes.items()} if processes is not None else None,
         "domain_id": domain_id,
     }
     late = shutdown_failure(exit_codes)

@@ -121,6 +121,9 @@ def test_core_equals_graph(tmp_path: Path, base: str, changes: dict, extra: tupl
     if extra:  # and it ran composed
         summary = json.loads((tmp_path / "bag" / "summary.json").read_text())
         assert set(summary["node_cpu_seconds"]) == {"recorder", "container", "plant"}
+        inside = {"range_sensor", "planner", "converter", "mpc"} | ({"estimator"} if base == "circle_estimated" else set())
+        assert {k: set(v) for k, v in summary["processes"].items()} == {
+            "recorder": {"recorder"}, "container": inside, "plant": {"plant"}}
     core = core_run_data(run_core(load_scenario(path)))
     for name in SERIES:
         g, c = getattr(graph, name), getattr(core, name)

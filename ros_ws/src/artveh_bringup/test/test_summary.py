@@ -12,7 +12,7 @@ KEYS = ["scenario", "scenario_file", "seed", "mode", "outcome", "failure", "ende
         "real_time_factor", "collision", "first_collision_time", "collision_bodies", "min_clearance_front",
         "min_clearance_rear",
         "distance_to_goal", "planner_mode", "mpc_fallback_ticks", "messages", "node_exit_codes",
-        "node_cpu_seconds", "domain_id"]
+        "node_cpu_seconds", "processes", "domain_id"]
 
 
 COMPLETED = Outcome("duration", None, 0)
@@ -34,6 +34,7 @@ def test_keys_in_order_and_values():
     assert s["min_clearance_front"] == 0.75 and s["min_clearance_rear"] is None  # inf: never near anything
     assert s["scenario_file"] == "/x/s.yaml" and s["mode"] == "lockstep" and s["domain_id"] == 42
     assert s["failure"] is None and s["outcome"] == "duration"
+    assert s["processes"] is None  # a process per node
     assert json.loads(json.dumps(s)) == s
 
 
