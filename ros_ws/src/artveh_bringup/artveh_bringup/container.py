@@ -102,10 +102,18 @@ def container_args(members: Sequence[tuple[str, Sequence[str]]]) -> list[str]:
 
 
 def _factory(member: Member) -> Callable[[], Any]:
+    from artveh_model.errors import ArtvehError
+
     module, cls = COMPOSABLE[member.key].split(":")
     node_class = getattr(importlib.import_module(module), cls)
-    # use_global_arguments=False: the process has none, each member only its own
-    return lambda: node_class(cli_args=list(member.ros_args), use_global_arguments=False)
+
+    def build() -> Any:
+        try:  # use_global_arguments=False: the process has none, each member only its own
+            return node_class(cli_args=list(member.ros_args), use_global_arguments=False)
+        except ArtvehError as exc:  # the one line names the member
+            raise ArtvehError(f"{member.key}: {exc}") from None
+
+    return build
 
 
 def main(args: list[str] | None = None) -> None:

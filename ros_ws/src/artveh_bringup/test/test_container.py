@@ -101,7 +101,7 @@ def test_check_compose() -> None:
         check_compose(["mpc", "mpc"])
 
 
-def test_the_executable_refuses_a_bad_command_line_in_one_line() -> None:
+def test_the_executable_refuses_a_bad_command_line_in_one_line(ros_domain: int) -> None:
     from artveh_bringup.executables import executable_command
 
     # the installed executable, as `ros2 run artveh_bringup container` starts it
@@ -111,3 +111,17 @@ def test_the_executable_refuses_a_bad_command_line_in_one_line() -> None:
     assert p.stderr.strip().splitlines() == [
         "container: error: artveh_sim/recorder cannot be in a container: it stops gracefully and runs best "
         "in a process of its own"]
+
+
+def test_a_members_bad_configuration_is_one_line_naming_it(tmp_path: Path, ros_domain: int) -> None:
+    from artveh_bringup.executables import executable_command
+
+    # the converter starts (on this test's own domain), the MPC's scenario file is missing
+    args = ["artveh_planner/converter", "--ros-args", "-p", f"scenario_file:={SCENARIOS / 'paper_c_circle_switching.yaml'}",
+            "--", "artveh_mpc/mpc", "--ros-args", "-p", f"scenario_file:={tmp_path / 'nope.yaml'}", "--"]
+    p = subprocess.run(executable_command("artveh_bringup", "container", args), capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 2
+    lines = [ln for ln in p.stderr.strip().splitlines() if "error" in ln]
+    assert lines == [f"container: error: artveh_mpc/mpc: {tmp_path / 'nope.yaml'}: <file>: no such file"], p.stderr
+    assert "Traceback" not in p.stderr
