@@ -9,10 +9,10 @@
 What a component container is to C++ nodes, for ours: each member is the node its own
 executable (``ros2 run PACKAGE EXECUTABLE``) would start, with its own ``--ros-args`` (name,
 remaps, parameters, ``--params-file``; ``--`` ends them, as in rcl) and nothing global, so
-its topics, parameters and messages are the same; only the process is shared. Messages
-between members stay inside the process (Fast DDS's intra-process delivery: no socket, no
-other process woken), and one process has one Python runtime and one set of middleware
-threads instead of one per node. ``run_scenario.py --compose`` puts every node of the
+its topics, parameters and messages are the same; only the process is shared: one Python
+runtime, one DDS participant and its threads instead of one per node, and messages between
+members delivered inside the process (Fast DDS's intra-process delivery, on by default).
+Measured (README): 10-16 % less CPU per tick for a run's graph, the same real-time factor. ``run_scenario.py --compose`` puts every node of the
 lockstep's answering side in one container (:func:`artveh_bringup.graph.compose`).
 
 Members: :data:`COMPOSABLE`. The recorder (it drains its queues on a graceful stop, and its
