@@ -12,7 +12,7 @@ remaps, parameters, ``--params-file``; ``--`` ends them, as in rcl) and nothing 
 its topics, parameters and messages are the same; only the process is shared: one Python
 runtime, one DDS participant and its threads instead of one per node, and messages between
 members delivered inside the process (Fast DDS's intra-process delivery, on by default).
-Measured (README): 10-16 % less CPU per tick for a run's graph, the same real-time factor.
+Measured (README): 9-19 % less CPU per tick for a run's graph, the same real-time factor.
 ``run_scenario.py --compose`` puts every node of the lockstep's answering side in one
 container (:func:`artveh_bringup.graph.compose`).
 
