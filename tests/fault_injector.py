@@ -6,7 +6,8 @@ stamped like the tick (or from the future) on the run's topics, next to the real
 
 Faults (each sent on ticks ``T .. T + N - 1`` of simulation time, ``--from`` seconds):
 ``odom_huge``, ``odom_nan``, ``joint_huge``, ``slip_huge``, ``error_huge``, ``error_nan``,
-``cmd_huge``, ``cmd_nan``, ``scan_nan`` (every beam and angle NaN), ``scan_nan_ranges``,
+``cmd_huge``, ``cmd_nan``, ``scan_nan`` (every beam and angle NaN), ``scan_nan_ranges`` (both from the first tick at
+which the planner and the recorder have matched the injector's scan publisher),
 ``path_huge`` (a 2-point path with a 1e300 coordinate, stamped like the tick and, latched,
 stamp 0), ``odom_future`` (6 valid odometry messages stamped 200 s ahead, once),
 ``stop`` (an MPC diagnostics saying ``stop_requested``, once, at the first tick from ``--from``
@@ -118,8 +119,11 @@ def main() -> int:
             pubs["mpc_diag"].publish(d)
         if sent["ticks"] >= args.ticks:
             return
-        sent["ticks"] += 1
         f = faults
+        if sent["ticks"] == 0 and ("scan_nan" in f or "scan_nan_ranges" in f) and \
+                pubs["scan"].get_subscription_count() < 2:  # the planner and the recorder: none is lost
+            return
+        sent["ticks"] += 1
         if "odom_huge" in f:
             pubs["odom"].publish(odom(ns, huge))
         if "odom_nan" in f:
