@@ -6,14 +6,16 @@ stamped like the tick (or from the future) on the run's topics, next to the real
 
 Faults (each sent on ticks ``T .. T + N - 1`` of simulation time, ``--from`` seconds):
 ``odom_huge``, ``odom_nan``, ``joint_huge``, ``slip_huge``, ``error_huge``, ``error_nan``,
-``cmd_huge``, ``cmd_nan``, ``scan_nan`` (every beam and angle NaN), ``scan_nan_ranges`` (both from the first tick at
-which the planner and the recorder have matched the injector's scan publisher),
+``cmd_huge``, ``cmd_nan``, ``scan_nan`` (every beam and angle NaN), ``scan_nan_ranges``,
 ``path_huge`` (a 2-point path with a 1e300 coordinate, stamped like the tick and, latched,
 stamp 0), ``odom_future`` (6 valid odometry messages stamped 200 s ahead, once),
-``stop`` (an MPC diagnostics saying ``stop_requested``, once, at the first tick from ``--from``
-on at which both the plant and the recorder have matched it: the recorder subscribes only
-once it has seen this publisher, so a stop sent before would reach the plant but not the bag).
-It exits after the last tick it was told (and the stop), or after ``--timeout`` wall seconds.
+``stop`` (an MPC diagnostics saying ``stop_requested``, once).
+The first tick is the first from ``--from`` on at which every publisher the faults use has
+matched the nodes the fault is aimed at, the recorder, and every other reader it can reach
+(:func:`_matched`): DDS drops what a publisher sends before a reader has matched it, and the
+recorder subscribes to a topic only once it has seen a publisher of it, so an earlier fault
+would reach a node but not the bag, or neither. It exits after the last tick it was told, or after ``--timeout``
+wall seconds.
 """
 from __future__ import annotations
 
@@ -22,6 +24,33 @@ import math
 import os
 import sys
 import time
+
+#: Each fault: the publishers it sends on (keys of ``pubs`` in :func:`main`) and the nodes it
+#: is aimed at (the ones whose rejections or reaction the tests count).
+FAULTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "odom_huge": (("odom",), ("mpc",)), "odom_nan": (("odom",), ("mpc",)),
+    "odom_future": (("odom",), ("mpc", "range_sensor")), "joint_huge": (("joint",), ("mpc",)),
+    "slip_huge": (("slip",), ("mpc",)), "error_huge": (("error",), ("mpc",)), "error_nan": (("error",), ("mpc",)),
+    "cmd_huge": (("cmd",), ("plant",)), "cmd_nan": (("cmd",), ("plant",)),
+    "scan_nan": (("scan",), ("planner",)), "scan_nan_ranges": (("scan",), ("planner",)),
+    "path_huge": (("path", "path_latched"), ("converter",)), "stop": (("mpc_diag",), ("plant",)),
+}
+
+
+def _matched(node, pub, targets: set[str]) -> bool:  # noqa: ANN001
+    """Whether ``targets`` and the recorder subscribe to ``pub``'s topic and ``pub`` has matched
+    every subscription it can reach there.
+
+    Discovery fills the graph node by node, so the readers that must be there are named. A
+    volatile publisher never matches a transient-local reader (the latched /planner/path
+    subscriptions of the converter and the recorder): those are not counted for it.
+    """
+    from rclpy.qos import DurabilityPolicy
+
+    infos = node.get_subscriptions_info_by_topic(pub.topic_name)
+    volatile = pub.qos_profile.durability == DurabilityPolicy.VOLATILE
+    reachable = [i for i in infos if not (volatile and i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL)]
+    return targets | {"recorder"} <= {i.node_name for i in infos} and pub.get_subscription_count() >= len(reachable)
 
 
 def main() -> int:
@@ -47,6 +76,10 @@ def main() -> int:
     latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     faults = set(args.faults.split(","))
+    unknown = sorted(faults - FAULTS.keys())
+    if unknown:
+        print(f"fault_injector: unknown fault(s) {', '.join(unknown)}", file=sys.stderr)
+        return 2
     rclpy.init()
     node = rclpy.create_node("fault_injector")
     pubs = {
@@ -60,7 +93,12 @@ def main() -> int:
         "path_latched": node.create_publisher(Path, "/planner/path", latched),
         "mpc_diag": node.create_publisher(DiagnosticArray, "/mpc/diagnostics", state),
     }
-    sent = {"ticks": 0, "once": False, "stop": "stop" not in faults}
+    # each publisher the faults use, with the nodes it must reach before the first fault
+    used: dict[str, set[str]] = {}
+    for f in faults:
+        for key in FAULTS[f][0]:
+            used.setdefault(key, set()).update(FAULTS[f][1])
+    sent = {"started": False, "ticks": 0, "once": False, "stop": "stop" not in faults}
     huge = 1e300
 
     def stamp(msg, ns):  # noqa: ANN001
@@ -110,7 +148,11 @@ def main() -> int:
         ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
         if ns < args.start * 1e9:
             return
-        if not sent["stop"] and pubs["mpc_diag"].get_subscription_count() >= 2:  # the plant and the recorder
+        if not sent["started"]:
+            if not all(_matched(node, pubs[key], targets) for key, targets in used.items()):
+                return
+            sent["started"] = True
+        if not sent["stop"]:
             sent["stop"] = True
             d = stamp(DiagnosticArray(), ns)
             st = DiagnosticStatus(name="mpc", level=DiagnosticStatus.ERROR, message="fallback 3: injected")
@@ -120,9 +162,6 @@ def main() -> int:
         if sent["ticks"] >= args.ticks:
             return
         f = faults
-        if sent["ticks"] == 0 and ("scan_nan" in f or "scan_nan_ranges" in f) and \
-                pubs["scan"].get_subscription_count() < 2:  # the planner and the recorder: none is lost
-            return
         sent["ticks"] += 1
         if "odom_huge" in f:
             pubs["odom"].publish(odom(ns, huge))

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
@@ -163,8 +164,10 @@ class _Estimator:
         from artveh_sim.sensor_messages import sensor_message
 
         suite = plant.sensors
-        self._parse = sensor_parsers(suite)  # the node's, with its defaults (the graph sets no parameter)
-        self._message = sensor_message
+        parse = sensor_parsers(suite)  # the node's, with its defaults (the graph sets no parameter)
+        # A reading as the node receives it: its message (the classes load here, only for runs
+        # that estimate), parsed; None when the node would drop it.
+        self._measurement: Callable[[Any], Any] = lambda r: parse[r.kind](sensor_message(r))
         self._index = (X, Y, G, V, B, A)  # in the filter's state [x1, y1, theta1, gamma, v, beta, alpha]
         self.loop = EstimatorLoop(scenario.vehicle_params(), config_from_scenario(scenario),
                                   prior_from_scenario(scenario), tick_stamp_ns(1, scenario.control_period),
@@ -178,7 +181,7 @@ class _Estimator:
         X, Y, G, V, B, A = self._index
         loop = self.loop
         for r in readings:
-            m = self._parse[r.kind](self._message(r))
+            m = self._measurement(r)
             if m is None:
                 loop.add_unusable(r.kind, r.stamp_ns)
             else:
