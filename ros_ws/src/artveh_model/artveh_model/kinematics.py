@@ -32,6 +32,7 @@ __all__ = [
     "rear_poses",
     "joint_position",
     "rk4_step",
+    "rk4_step_floats",
     "integrate_held_rate",
 ]
 
@@ -54,7 +55,11 @@ def _input(u: ArrayLike) -> NDArray[np.float64]:
 
 
 def _denominator(gamma: float, p: VehicleParams, alpha: float) -> float:
-    den = p.l1 * math.cos(gamma - alpha) + p.l2 * math.cos(alpha)
+    return _checked_denominator(p.l1 * math.cos(gamma - alpha) + p.l2 * math.cos(alpha), gamma, alpha)
+
+
+def _checked_denominator(den: float, gamma: float, alpha: float) -> float:
+    """``den`` = l1 cos(gamma - alpha) + l2 cos(alpha), refused where the model is singular."""
     if abs(den) < _SINGULAR:
         raise ModelError(
             f"singular configuration: l1 cos(gamma - alpha) + l2 cos(alpha) = 0 "
@@ -236,6 +241,50 @@ def rk4_step(
     return x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
+def rk4_step_floats(
+    x1: float, y1: float, theta1: float, gamma: float, v: float, gamma_dot: float,
+    beta: float, alpha: float, l1: float, l2: float, dt: float,
+) -> tuple[float, float, float, float]:
+    """:func:`rk4_step` on Python floats, operation for operation: the same state, bit for bit.
+
+    For the loops that step the model many times per tick (the plant's integration, the MPC's
+    predicted path, the estimator's prediction), at a fraction of the cost of arrays. theta1'
+    depends on gamma and not on theta1, and k2 and k3 are taken at the same gamma, so their
+    theta1' is one value (computed once; rk4_step computes it twice, to the same bits).
+
+    Args:
+        x1, y1, theta1, gamma: State [m, m, rad, rad].
+        v: Speed [m/s], held over the step.
+        gamma_dot: Articulation rate [rad/s], held.
+        beta, alpha: Front and rear slip [rad], held.
+        l1, l2: Front and rear lengths [m] (:attr:`VehicleParams.l1`, ``l2``).
+        dt: Step [s].
+
+    Returns:
+        The state after ``dt`` (gamma not saturated, headings not wrapped).
+
+    Raises:
+        ModelError: A singular configuration at one of the stages.
+    """
+    cos, sin = math.cos, math.sin
+    h2, h6 = 0.5 * dt, dt / 6.0
+    l2ca = l2 * cos(alpha)  # the denominator's l2 cos(alpha)
+    l2gdca = l2 * gamma_dot * cos(alpha)  # theta1' numerator's l2 gamma_dot cos(alpha), left to right
+    g2, g4 = gamma + h2 * gamma_dot, gamma + dt * gamma_dot
+    c1 = (v * sin(gamma + beta - alpha) + l2gdca) / _checked_denominator(l1 * cos(gamma - alpha) + l2ca, gamma, alpha)
+    c2 = (v * sin(g2 + beta - alpha) + l2gdca) / _checked_denominator(l1 * cos(g2 - alpha) + l2ca, g2, alpha)
+    c4 = (v * sin(g4 + beta - alpha) + l2gdca) / _checked_denominator(l1 * cos(g4 - alpha) + l2ca, g4, alpha)
+    th2, th3, th4 = theta1 + h2 * c1, theta1 + h2 * c2, theta1 + dt * c2
+    a1, b1 = v * cos(theta1 + beta), v * sin(theta1 + beta)
+    a2, b2 = v * cos(th2 + beta), v * sin(th2 + beta)
+    a3, b3 = v * cos(th3 + beta), v * sin(th3 + beta)
+    a4, b4 = v * cos(th4 + beta), v * sin(th4 + beta)
+    return (x1 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            y1 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
+            theta1 + h6 * (c1 + 2.0 * c2 + 2.0 * c2 + c4),
+            gamma + h6 * (gamma_dot + 2.0 * gamma_dot + 2.0 * gamma_dot + gamma_dot))
+
+
 def integrate_held_rate(
     x: ArrayLike,
     gamma_dot: float,
@@ -269,27 +318,16 @@ def integrate_held_rate(
     if not (math.isfinite(dt) and dt > 0.0):
         raise ModelError(f"dt must be finite and > 0, got {dt!r}")
     s0, s1, s2, s3 = (float(v) for v in _state(x))
-    h2, h6 = 0.5 * dt, dt / 6.0
+    l1, l2 = p.l1, p.l2
     applied = 0.0
-    # rk4_step's arithmetic on Python floats, operation for operation (the same _rates, the
-    # same order), so that results are bit for bit those of rk4_step at a fraction of its cost
+    beta = alpha = 0.0
     for i in range(substeps):
         t = t0 + i * dt
         rate = min(max(gamma_dot, (-gmax - s3) / dt), (gmax - s3) / dt)
-        if slip is None:
-            beta = alpha = 0.0
-        else:
+        if slip is not None:
             b, a = slip(t, np.array([s0, s1, s2, s3]))
             beta, alpha = float(b), float(a)
-        v = float(speed(t))
-        a1, b1, c1, _ = _rates(s2, s3, v, rate, p, beta, alpha)
-        a2, b2, c2, _ = _rates(s2 + h2 * c1, s3 + h2 * rate, v, rate, p, beta, alpha)
-        a3, b3, c3, _ = _rates(s2 + h2 * c2, s3 + h2 * rate, v, rate, p, beta, alpha)
-        a4, b4, c4, _ = _rates(s2 + dt * c3, s3 + dt * rate, v, rate, p, beta, alpha)
-        s0 = s0 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        s1 = s1 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-        s2 = s2 + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-        s3 = s3 + h6 * (rate + 2.0 * rate + 2.0 * rate + rate)
+        s0, s1, s2, s3 = rk4_step_floats(s0, s1, s2, s3, float(speed(t)), rate, beta, alpha, l1, l2, dt)
         s3 = min(max(s3, -gmax), gmax)
         applied += rate
     return np.array([s0, s1, s2, s3], dtype=np.float64), applied / substeps

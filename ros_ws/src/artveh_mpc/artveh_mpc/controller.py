@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from artveh_model.kinematics import rk4_step_floats
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import ControllerConfig
 from artveh_model.scenario.fidelity import DEFAULT_FIDELITY, resolve_section
@@ -353,9 +354,9 @@ def predict_path(
 
     Integrates the slip kinematics (``rk4_step``) from the measured pose with speed and
     slip held at their measured values; the plan is extended by holding its last input.
-    ``rk4_step``'s arithmetic runs here on Python floats, operation for operation (as
-    ``kinematics.integrate_held_rate`` does), so the poses are bit for bit those of
-    a loop of ``rk4_step`` calls on arrays, at about a tenth of its cost (a unit test compares them).
+    Each step is ``kinematics.rk4_step_floats`` (as in the plant's integration), so the poses
+    are bit for bit those of a loop of ``rk4_step`` calls on arrays, at about a tenth of its
+    cost (a unit test compares them).
 
     Args:
         pose: ``[x1, y1, theta1, gamma]`` [m, m, rad, rad].
@@ -378,51 +379,23 @@ def predict_path(
     dt = float(ts / substeps)
     if not math.isfinite(dt) or dt < 0.0:
         return np.zeros((0, 3))
-    h2, h6 = 0.5 * dt, dt / 6.0
     vv, b, a = float(v), float(beta), float(alpha)
     l1, l2 = p.l1, p.l2
-    cos, sin = math.cos, math.sin
-    l2ca = l2 * cos(a)  # the denominator's l2 cos(alpha)
     s0, s1, s2, s3 = (float(c) for c in x)
     inputs = [float(u) for u in plan]
     rows = [(s0, s1, s2)]
     try:
         for n in range(horizon):
             gd = inputs[min(n, len(inputs) - 1)]
-            l2gdca = l2 * gd * cos(a)  # theta1' numerator's l2 gamma_dot cos(alpha), left to right
             for _ in range(substeps):
-                # k1..k4 of rk4_step: theta1' depends on gamma only (k2 and k3 share it), x1', y1'
-                # on theta1; gamma' = gamma_dot
-                g2, g4 = s3 + h2 * gd, s3 + dt * gd
-                c1 = (vv * sin(s3 + b - a) + l2gdca) / _den(l1 * cos(s3 - a) + l2ca)
-                a1, b1 = vv * cos(s2 + b), vv * sin(s2 + b)
-                c2 = (vv * sin(g2 + b - a) + l2gdca) / _den(l1 * cos(g2 - a) + l2ca)
-                th = s2 + h2 * c1
-                a2, b2 = vv * cos(th + b), vv * sin(th + b)
-                c3 = c2
-                th = s2 + h2 * c2
-                a3, b3 = vv * cos(th + b), vv * sin(th + b)
-                c4 = (vv * sin(g4 + b - a) + l2gdca) / _den(l1 * cos(g4 - a) + l2ca)
-                th = s2 + dt * c3
-                a4, b4 = vv * cos(th + b), vv * sin(th + b)
-                s0 = s0 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-                s1 = s1 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                s2 = s2 + h6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-                s3 = s3 + h6 * (gd + 2.0 * gd + 2.0 * gd + gd)
+                s0, s1, s2, s3 = rk4_step_floats(s0, s1, s2, s3, vv, gd, b, a, l1, l2, dt)
             rows.append((s0, s1, s2))
-    except (ArithmeticError, ValueError):  # a singular pose, an overflow: publish nothing rather than crash
+    except (ArithmeticError, ValueError):  # a singular pose (ModelError), an overflow: publish nothing
         return np.zeros((0, 3))
     out = np.array(rows, dtype=np.float64)
     if not np.all(np.isfinite(out)):
         return np.zeros((0, 3))
     return out
-
-
-def _den(den: float) -> float:
-    """``kinematics._denominator``'s singularity check (raises ZeroDivisionError when singular)."""
-    if abs(den) < 1e-12:
-        raise ZeroDivisionError("singular configuration")
-    return den
 
 
 def controller_from_config(cfg: ControllerConfig, p: VehicleParams, ts: float, **overrides: Any) -> PathController:
