@@ -42,7 +42,7 @@ from artveh_model.errors import ArtvehError, ModelError
 from artveh_model.messages import JOINT_NAME
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import NS_PER_S, all_finite, set_stamp, set_yaw, stamp_to_ns, tick_stamp_ns
-from artveh_ros.conversions import diagnostic_array, relative_topic
+from artveh_ros.conversions import diagnostic_array_cdr, relative_topic
 from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.sensors import SensorSuite
 
@@ -230,13 +230,13 @@ class EstimatorNode(ArtvehNode):
         odom.twist.covariance = twist_cov.reshape(-1).tolist()
         return odom
 
-    def _diagnostics(self, est: Estimate, stamp: Time) -> DiagnosticArray:
+    def _diagnostics(self, est: Estimate, stamp: Time) -> bytes:
         loop, c = self.loop, self.loop.ekf.counters
         t = est.stamp_ns
         limit = round(self.stale_after * NS_PER_S)
         lost = [k for k in self.sensor_kinds if t - loop.last_fused.get(k, -limit - 1) > limit]
         level = DiagnosticStatus.WARN if lost else DiagnosticStatus.OK
-        return diagnostic_array(stamp, ESTIMATOR, {
+        return diagnostic_array_cdr(stamp, ESTIMATOR, {
             "tick": loop.last_answer_tick, "updates": c.updates, "gated": c.gated, "resyncs": c.resyncs,
             "faults": c.faults, "late": loop.late, "duplicates": loop.duplicates, "rejected_inputs": self.rejected,
             "sigma_beta": est.std(B), "sigma_alpha": est.std(A),

@@ -50,7 +50,8 @@ from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, ve
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.conversions import diagnostic_array, path_cdr
+from artveh_ros.cdr import int32_cdr, joint_state_cdr
+from artveh_ros.conversions import diagnostic_array_cdr, path_cdr
 from artveh_ros.node_runtime import STATE_QOS, LockstepNode, declare, run_node
 
 from .controller import ControlOutput, OpenLoopController, PathController, controller_from_config, predict_path
@@ -111,7 +112,7 @@ class MpcNode(LockstepNode):
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS))
         self.answered_ns: int | None = None
-        self.cached_cmd: JointState | None = None
+        self.cached_cmd: bytes | None = None  # the answered tick's command, serialised
         desc = self.kind if self.kind != "single" else f"single {self.ctrl.bank.indices[0]}"  # type: ignore[union-attr]
         table = "" if self.ctrl is None else f", table {cfg.table}, {len(self.ctrl.bank.indices)} OSQP problem(s)"
         self.get_logger().info(f"mpc ready: {desc}{table}, Ts {self.ts} s")
@@ -160,7 +161,7 @@ class MpcNode(LockstepNode):
         # The mode (headerless: the recorder logs it at the /clock current when it is sent, so
         # before the plant can advance), the command, then what only the recorder and the
         # orchestrator read, slow for rclpy to convert: the plant integrates meanwhile.
-        self.pub_mode.publish(Int32(data=int(out.mode)))
+        self.pub_mode.publish(int32_cdr(int(out.mode)))
         self._command(ns, stamp, out.u)
         self.pub_diag.publish(self._diagnostics(stamp, out))
         if odom is not _REJECTED and math.isfinite(gamma):
@@ -177,9 +178,9 @@ class MpcNode(LockstepNode):
         t = ns * 1e-9
         u = self.open_loop.step(t)
         stamp = set_stamp(Time(), ns)
-        self.pub_mode.publish(Int32(data=0))
+        self.pub_mode.publish(int32_cdr(0))
         self._command(ns, stamp, u)  # before the diagnostics and the prediction (see _answer_mpc)
-        self.pub_diag.publish(diagnostic_array(stamp, MPC, {
+        self.pub_diag.publish(diagnostic_array_cdr(stamp, MPC, {
             "status": "open_loop", "iterations": 0, "solve_time_ms": 0.0, "slack": 0.0, "fallback_level": 0,
             "mode": 0, "stop_requested": False, "rejected_inputs": self.rejected, "kind": "open_loop",
         }, level=DiagnosticStatus.OK, message="open_loop", hardware_id="artveh_mpc"))
@@ -194,20 +195,17 @@ class MpcNode(LockstepNode):
     def _command(self, ns: int, stamp: Time, u: float) -> None:
         if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway
             u = 0.0
-        cmd = JointState()
-        cmd.header.stamp = stamp
-        cmd.name = [JOINT_NAME]
-        cmd.velocity = [float(u)]
+        cmd = joint_state_cdr(stamp, (JOINT_NAME,), (), (float(u),))
         self.answered_ns = ns
         self.cached_cmd = cmd
         self.pub_cmd.publish(cmd)
 
-    def _diagnostics(self, stamp: Time, out: ControlOutput) -> DiagnosticArray:
+    def _diagnostics(self, stamp: Time, out: ControlOutput) -> bytes:
         r = out.result
         level = {FallbackLevel.NONE: DiagnosticStatus.OK, FallbackLevel.STOP: DiagnosticStatus.ERROR}.get(
             out.level, DiagnosticStatus.WARN)
         message = r.status if out.level == FallbackLevel.NONE else f"fallback {int(out.level)}: {r.status}"
-        return diagnostic_array(stamp, MPC, {
+        return diagnostic_array_cdr(stamp, MPC, {
             "status": r.status, "status_val": r.status_val, "iterations": r.iterations,
             "solve_time_ms": r.solve_time * 1e3, "solve_cpu_ms": r.solve_cpu * 1e3, "slack": r.slack,
             "fallback_level": int(out.level), "mode": out.mode, "stop_requested": out.stop_requested,

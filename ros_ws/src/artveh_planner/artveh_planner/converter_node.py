@@ -30,6 +30,7 @@ planner re-publishes its plan between updates) keeps the windowed match.
 """
 from __future__ import annotations
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
@@ -40,6 +41,7 @@ from artveh_model.messages import odom_state, path_points
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import all_finite, set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.cdr import vector3_stamped_cdr
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .converter_core import PathErrorTracker, TrackerConfig
@@ -73,7 +75,8 @@ class ConverterNode(LockstepNode):
                   self.create_subscription(Path, "planner/path", self._on_path,
                                            STATE_QOS if self.path_per_tick else LATCHED_QOS)]
         self.answered_ns: int | None = None
-        self.cached: Vector3Stamped | None = None
+        self.cached: bytes | None = None  # the answered tick's error state, serialised
+        self.cached_errors: tuple[float, float, float] | None = None
         # reference mode: no odometry (so no tick 0) before the latched path has come
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS),
@@ -124,27 +127,22 @@ class ConverterNode(LockstepNode):
         if not all_finite([err.e_d, err.e_h, err.e_c]):
             self._hold(ns, "errors not finite")
             return
-        out = Vector3Stamped()
-        set_stamp(out.header.stamp, ns)
-        out.header.frame_id = "map"
-        out.vector.x, out.vector.y, out.vector.z = err.e_d, err.e_h, err.e_c
-        self.answered_ns = ns
-        self.cached = out
-        self.pub.publish(out)
+        self._publish(ns, (err.e_d, err.e_h, err.e_c))
 
     def _hold(self, ns: int, why: str) -> None:
         """Answer tick ``ns`` with the last error state, restamped (never NaN downstream)."""
-        if self.cached is None:
+        if self.cached_errors is None:
             self.get_logger().warn(f"{why} and no error state yet: tick not answered", throttle_duration_sec=1.0)
             return
         self.get_logger().warn(f"{why}: the last error state held", throttle_duration_sec=1.0)
-        out = Vector3Stamped()
-        set_stamp(out.header.stamp, ns)
-        out.header.frame_id = "map"
-        out.vector = self.cached.vector
+        self._publish(ns, self.cached_errors)
+
+    def _publish(self, ns: int, errors: tuple[float, float, float]) -> None:
+        """Answer tick ``ns`` with ``(e_d, e_h, e_c)`` (cached for a re-sent tick)."""
         self.answered_ns = ns
-        self.cached = out
-        self.pub.publish(out)
+        self.cached_errors = errors
+        self.cached = vector3_stamped_cdr(set_stamp(Time(), ns), "map", *errors)
+        self.pub.publish(self.cached)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -44,7 +44,7 @@ from artveh_model.messages import odom_state, scan_points_map
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
-from artveh_ros.conversions import diagnostic_array, path_cdr
+from artveh_ros.conversions import diagnostic_array_cdr, path_cdr
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
 from .bug import BugPlanner, config_from_scenario
@@ -90,10 +90,10 @@ class PlannerNode(LockstepNode):
             f"scenario '{self.scenario.name}'")
 
     # ------------------------------------------------------------------ helpers
-    def _status(self, stamp, mode: str, values: dict) -> DiagnosticArray:
+    def _status(self, stamp, mode: str, values: dict) -> bytes:
         level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
         extra = {"last_rejection": self.last_rejection} if self.last_rejection else {}
-        return diagnostic_array(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected, **extra},
+        return diagnostic_array_cdr(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected, **extra},
                                 level=level, message=mode, hardware_id="artveh")
 
     # ------------------------------------------------------------------ callbacks

@@ -1,4 +1,5 @@
-"""Message builders every node shares: paths, diagnostic arrays, topic names.
+"""Message builders every node shares: paths, diagnostic arrays (as messages and as their
+serialised bytes, :mod:`artveh_ros.cdr`), topic names.
 
 The ROS-free parsing side (odometry, joint states, scans to numbers) is
 :mod:`artveh_model.messages`; this is the building side, which needs the message classes.
@@ -7,7 +8,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import struct
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -20,7 +20,9 @@ from artveh_model.diagnostics import StatusSchema
 from artveh_model.errors import ArtvehError
 from artveh_model.stamps import set_yaw, yaw_quaternion
 
-__all__ = ["relative_topic", "path_msg", "path_cdr", "diagnostic_array", "message_class"]
+from .cdr import CdrWriter, diagnostics_cdr, header_cdr
+
+__all__ = ["relative_topic", "path_msg", "path_cdr", "diagnostic_array", "diagnostic_array_cdr", "message_class"]
 
 #: Topics that keep their absolute name in any namespace (the contract's /clock).
 ABSOLUTE_TOPICS = frozenset({"/clock"})
@@ -85,32 +87,21 @@ def _poses(points: Any, yaw: Sequence[float] | None) -> list[tuple[float, float,
     return out
 
 
-_STAMP_STRING_LEN = struct.Struct("<iII")
-_COUNT = struct.Struct("<I")
-_POSE = struct.Struct("<7d")
-
-
 def path_cdr(stamp: Time, points: Any, yaw: Sequence[float] | None = None, frame_id: str = "map") -> bytes:
-    """:func:`path_msg`'s nav_msgs/Path as its serialised bytes (little-endian plain CDR, the
-    encapsulation rclpy's serialiser writes), for ``Publisher.publish``, which sends bytes as
-    they are.
+    """:func:`path_msg`'s nav_msgs/Path as its serialised bytes (:mod:`artveh_ros.cdr`).
 
     The same fields, every number the same float64, at about a tenth of the CPU of building
     the message and having rclpy convert it (a PoseStamped is six Python message objects).
     """
-    text = frame_id.encode("utf-8") + b"\0"
-    header = _STAMP_STRING_LEN.pack(int(stamp.sec), int(stamp.nanosec), len(text)) + text
-    buf = bytearray(b"\x00\x01\x00\x00")  # CDR_LE; alignment counts from after these 4 bytes
-    buf += header
-    buf += bytes(-(len(buf) - 4) % 4)
+    head = header_cdr(stamp, frame_id)
     poses = _poses(points, yaw)
-    buf += _COUNT.pack(len(poses))
+    w = CdrWriter()
+    w.raw(head)
+    w.uint32(len(poses))
     for x, y, heading in poses:
-        buf += bytes(-(len(buf) - 4) % 4)
-        buf += header
-        buf += bytes(-(len(buf) - 4) % 8)
-        buf += _POSE.pack(x, y, 0.0, *yaw_quaternion(heading))
-    return bytes(buf)
+        w.raw(head, 4)
+        w.float64s((x, y, 0.0, *yaw_quaternion(heading)))
+    return w.getvalue()
 
 
 def diagnostic_array(stamp: Time, schema: StatusSchema, values: Mapping[str, Any], *, level: bytes,
@@ -131,3 +122,10 @@ def diagnostic_array(stamp: Time, schema: StatusSchema, values: Mapping[str, Any
     arr.header.stamp = stamp
     arr.status = [st]
     return arr
+
+
+def diagnostic_array_cdr(stamp: Time, schema: StatusSchema, values: Mapping[str, Any], *, level: bytes,
+                         message: str, hardware_id: str) -> bytes:
+    """:func:`diagnostic_array` as its serialised bytes (:mod:`artveh_ros.cdr`), what the
+    nodes publish: the same message at a tenth of its CPU."""
+    return diagnostics_cdr(stamp, [(level, schema.status_name, message, hardware_id, schema.encode(values))])

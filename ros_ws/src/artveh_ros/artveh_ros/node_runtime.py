@@ -166,10 +166,10 @@ class ArtvehNode(Node):
         self.last_rejection = what
         self.get_logger().warn(f"rejected {what}", throttle_duration_sec=1.0)
         if self._rejection_pub is not None and self._rejection_schema is not None:
-            from .conversions import diagnostic_array
+            from .conversions import diagnostic_array_cdr
 
             stamp = set_stamp(Time(), max(self.sim_now_ns(), 0))
-            self._rejection_pub.publish(diagnostic_array(
+            self._rejection_pub.publish(diagnostic_array_cdr(
                 stamp, self._rejection_schema, {"rejected": self.rejected, "last_rejection": what},
                 level=DiagnosticStatus.WARN, message=f"rejected {what}", hardware_id="artveh"))
 

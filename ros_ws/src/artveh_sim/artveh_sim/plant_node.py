@@ -40,7 +40,6 @@ import time
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import (
-    Point32,
     PolygonStamped,
     PoseWithCovarianceStamped,
     TwistWithCovarianceStamped,
@@ -58,9 +57,11 @@ from visualization_msgs.msg import MarkerArray
 
 from artveh_model.diagnostics import MPC, PLANNER, PLANT
 from artveh_model.errors import ArtvehError
+from artveh_model.messages import JOINT_NAME
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import all_finite, set_stamp, set_yaw, stamp_to_ns
-from artveh_ros.conversions import diagnostic_array, relative_topic
+from artveh_model.stamps import all_finite, set_stamp, stamp_to_ns, yaw_quaternion
+from artveh_ros.cdr import clock_cdr, joint_state_cdr, odometry_cdr, polygon_stamped_cdr, vector3_stamped_cdr
+from artveh_ros.conversions import diagnostic_array_cdr, relative_topic
 from artveh_ros.node_runtime import LATCHED_QOS, MATCH_SETTLE_S, STATE_QOS, ArtvehNode, WaitNotice, declare, run_node
 from artveh_sim.bag.cdr import cdr_leading_stamp_ns
 from artveh_sim.plant_core import Measurement, PlantSimulator
@@ -292,39 +293,23 @@ class PlantNode(ArtvehNode):
         # /clock first: everything the nodes answer for this tick is then sent after it (the
         # recorder logs headerless messages at the /clock current when they were sent). Then
         # what the next hop needs (slip, articulation, odometry, on which nodes trigger), then
-        # what only the recorder and the orchestrator read: a polygon or a DiagnosticArray
-        # costs rclpy about a millisecond to convert, off the critical path there.
+        # what only the recorder and the orchestrator read. Each is written as its CDR bytes
+        # (artveh_ros.cdr): a fraction of the CPU of building messages for rclpy to convert.
         m: Measurement = self.sim.measurement
         stamp = set_stamp(Time(), m.stamp_ns)
-        self.pub_clock.publish(Clock(clock=stamp))
+        self.pub_clock.publish(clock_cdr(stamp))
         for r in self.sim.readings:
             self.pub_sensors[r.kind].publish(sensor_message(r))
-
-        slip = Vector3Stamped()
-        slip.header.stamp, slip.header.frame_id = stamp, "front_body"
-        slip.vector.x, slip.vector.y = m.beta, m.alpha
-        self.pub_slip.publish(slip)
-
-        joint = JointState()
-        joint.header.stamp = stamp
-        joint.name, joint.position, joint.velocity = ["articulation"], [float(m.state[3])], [m.gamma_dot]
-        self.pub_joint.publish(joint)
-
-        odom = Odometry()
-        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "map", "front_body"
-        odom.pose.pose.position.x, odom.pose.pose.position.y = float(m.state[0]), float(m.state[1])
-        set_yaw(odom.pose.pose.orientation, float(m.state[2]))
-        odom.twist.twist.linear.x, odom.twist.twist.angular.z = m.speed, m.heading_rate
-        self.pub_odom.publish(odom)
+        self.pub_slip.publish(vector3_stamped_cdr(stamp, "front_body", m.beta, m.alpha))
+        self.pub_joint.publish(joint_state_cdr(stamp, (JOINT_NAME,), (float(m.state[3]),), (m.gamma_dot,)))
+        self.pub_odom.publish(odometry_cdr(stamp, "map", "front_body", (float(m.state[0]), float(m.state[1]), 0.0),
+                                           yaw_quaternion(float(m.state[2])), (m.speed, 0.0, 0.0),
+                                           (0.0, 0.0, m.heading_rate)))
         self.last_publish_wall = time.monotonic()
-
-        fp = PolygonStamped()
-        fp.header.stamp, fp.header.frame_id = stamp, "map"
-        fp.polygon.points = [Point32(x=float(x), y=float(y)) for x, y in self.sim.footprint_outline()]
-        self.pub_footprint.publish(fp)
+        self.pub_footprint.publish(polygon_stamped_cdr(stamp, "map", self.sim.footprint_outline()))
         self.pub_diag.publish(self._diagnostics(m, stamp))
 
-    def _diagnostics(self, m: Measurement, stamp: Time) -> DiagnosticArray:
+    def _diagnostics(self, m: Measurement, stamp: Time) -> bytes:
         if m.collision:
             level, message = DiagnosticStatus.ERROR, "collision"
         elif self.stopped:
@@ -345,7 +330,7 @@ class PlantNode(ArtvehNode):
             values["rejected_inputs"] = self.rejected_inputs
         if self.last_rejection:
             values["last_rejection"] = self.last_rejection
-        return diagnostic_array(stamp, PLANT, values, level=level, message=message, hardware_id="artveh_sim")
+        return diagnostic_array_cdr(stamp, PLANT, values, level=level, message=message, hardware_id="artveh_sim")
 
 
 def main(args: list[str] | None = None) -> None:

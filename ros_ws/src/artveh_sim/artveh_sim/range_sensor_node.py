@@ -19,6 +19,7 @@ from artveh_model.errors import ArtvehError
 from artveh_model.messages import odom_state
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import stamp_to_ns
+from artveh_ros.cdr import laser_scan_cdr
 from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.ray_cast import RangeSensor
 
@@ -60,14 +61,10 @@ class RangeSensorNode(ArtvehNode):
         x, y, theta, _v = pose
         rng = np.random.default_rng([self.seed, ns])
         ranges = self.sensor.scan(x, y, theta, rng)
-        msg = LaserScan()
-        msg.header.stamp, msg.header.frame_id = odom.header.stamp, "front_body"
-        msg.angle_min = self.sensor.angle_min
-        msg.angle_increment = self.sensor.angle_increment
-        msg.angle_max = self.sensor.angle_min + self.sensor.angle_increment * (self.sensor.beams - 1)
-        msg.range_min, msg.range_max = self.sensor.min_range, self.sensor.max_range
-        msg.ranges = ranges.astype(np.float32).tolist()
-        self.pub.publish(msg)
+        sensor = self.sensor
+        self.pub.publish(laser_scan_cdr(odom.header.stamp, "front_body", sensor.angle_min,
+                                        sensor.angle_min + sensor.angle_increment * (sensor.beams - 1),
+                                        sensor.angle_increment, sensor.min_range, sensor.max_range, ranges))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -4,10 +4,10 @@ the few fields ``/tf`` is derived from.
 The recorder logs a stamped message at its header stamp, read here straight from the
 serialised bytes (rclpy hands it raw CDR); the plant's lockstep gates read it the same way.
 :class:`CdrReader` walks plain CDR (XCDR1, either byte order: 4-byte encapsulation, then
-fields aligned to their size from the end of it) and :class:`CdrWriter` writes it
-little-endian, for the recorder's and the live view's ``/tf`` (:mod:`.tf`): reading the pose
-of an odometry and writing a TFMessage with :mod:`struct` costs a fraction of a full
-deserialise and serialise per tick (tests compare both, byte for byte, with rosbags').
+fields aligned to their size from the end of it); the recorder's and the live view's ``/tf``
+(:mod:`.tf`) reads the pose of an odometry here and writes its TFMessage with
+:class:`artveh_ros.cdr.CdrWriter`: a fraction of a full deserialise and serialise per tick
+(tests compare both, byte for byte, with rosbags').
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 from artveh_model.stamps import NS_PER_S
 
-__all__ = ["STAMPED_TYPES", "CdrError", "CdrReader", "CdrWriter", "cdr_leading_stamp_ns"]
+__all__ = ["STAMPED_TYPES", "CdrError", "CdrReader", "cdr_leading_stamp_ns"]
 
 #: Types whose CDR payload starts with a ``builtin_interfaces/Time`` (a std_msgs/Header
 #: first, or rosgraph_msgs/Clock): :func:`cdr_leading_stamp_ns` reads their stamp, and the
@@ -112,31 +112,3 @@ class CdrReader:
 
     def doubles(self, n: int) -> tuple[float, ...]:
         return self._take(f"{n}d", 8 * n, 8) if n else ()
-
-
-class CdrWriter:
-    """Sequential writes of one message as little-endian plain CDR; :meth:`bytes` is the result."""
-
-    def __init__(self) -> None:
-        self._buf = bytearray(b"\x00\x01\x00\x00")
-
-    def _put(self, fmt: str, align: int, *values: Any) -> None:
-        self._buf += bytes((-(len(self._buf) - 4)) % align)
-        self._buf += struct.pack("<" + fmt, *values)
-
-    def uint32(self, value: int) -> None:
-        self._put("I", 4, value)
-
-    def stamp_ns(self, stamp: int) -> None:
-        self._put("iI", 4, stamp // NS_PER_S, stamp % NS_PER_S)
-
-    def string(self, text: str) -> None:
-        raw = text.encode()
-        self.uint32(len(raw) + 1)
-        self._buf += raw + b"\x00"
-
-    def doubles(self, *values: float) -> None:
-        self._put(f"{len(values)}d", 8, *values)
-
-    def bytes(self) -> bytes:
-        return bytes(self._buf)

@@ -34,8 +34,9 @@ from dataclasses import dataclass, replace
 
 from artveh_model.messages import JOINT_NAME
 from artveh_model.params import VehicleParams
+from artveh_ros.cdr import CdrWriter
 
-from .cdr import CdrError, CdrReader, CdrWriter
+from .cdr import CdrError, CdrReader
 
 __all__ = [
     "FRONT_FRAME",
@@ -125,8 +126,8 @@ def tf_message_cdr(frames: tuple[Frame, ...], stamp_ns: int) -> bytes:
         w.stamp_ns(stamp_ns)
         w.string(f.parent)
         w.string(f.child)
-        w.doubles(f.x, f.y, f.z, f.qx, f.qy, f.qz, f.qw)
-    return w.bytes()
+        w.float64s((f.x, f.y, f.z, f.qx, f.qy, f.qz, f.qw))
+    return w.getvalue()
 
 
 class TfDeriver:
