@@ -26,11 +26,14 @@ shipped layout shows, ``artveh_bringup.foxglove_layout.TOPICS_USED``, plus ``/tf
 (its thread under SCHED_IDLE: it takes only CPU the graph leaves, a stand-in for a viewer on
 another machine, so the ratio is the bridge's own cost). ``--baseline DIR`` alternates every
 run with the same graph run by another, bootstrapped checkout (an older commit, made with
-``git worktree add DIR REV && DIR/scripts/bootstrap``) from a plain environment, on that
-checkout's own shipped scenario of the same name cut to the same duration, and prints the
-ratio of the medians: the same-sitting comparison with the code as it was (issue 13's "2x
-today's real-time factor"). CPU per tick is then the processes' whole CPU (older checkouts
-print no spin-loop CPU). ``--compose both`` alternates each run with the answering nodes in
+``git worktree add DIR REV && DIR/scripts/bootstrap``), on that checkout's own shipped
+scenario of the same name cut to the same duration, and prints the ratio of the medians: the
+same-sitting comparison with the code as it was (issue 13's "2x today's real-time factor").
+Both checkouts then run the same way: each its own ``scripts/run_scenario.py`` from the same
+plain environment (the calling shell's variables changed the figures: one shell here made
+the same code's graph cost 19 % more CPU per tick than a plain environment did, so a
+comparison that ran only one side in it was biased). CPU per tick is then the processes'
+whole CPU (older checkouts print no spin-loop CPU). ``--compose both`` alternates each run with the answering nodes in
 separate processes and in one container (``run_scenario --compose``) and prints the ratio;
 ``--compose on`` runs this checkout composed (also against ``--baseline``).
 
@@ -147,18 +150,19 @@ def _baseline_env() -> dict[str, str]:
 
 
 def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
-         watch: str = "all", client: str = "normal", baseline: Path | None = None, compose: bool = False) -> dict:
+         watch: str = "all", client: str = "normal", baseline: Path | None = None, compose: bool = False,
+         symmetric: bool = False) -> dict:
     from artveh_bringup.executables import executable_command
     from artveh_bringup.outcome import EXIT_COLLISION
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
     args = [str(scenario), "--out", str(out), "--quiet", *extra, *(["--compose"] if compose else [])]
-    if baseline is None:
+    if baseline is None and not symmetric:
         cmd = executable_command("artveh_bringup", "run_scenario", args)
         env = dict(os.environ, ARTVEH_SPIN_STATS="1")
-    else:  # that checkout's own entry point, environment and nodes
-        cmd = [str(baseline / "scripts" / "run_scenario.py"), *args]
-        env = _baseline_env()
+    else:  # a checkout's own entry point, environment and nodes, from a plain environment
+        cmd = [str((baseline or artveh_env.ROOT) / "scripts" / "run_scenario.py"), *args]
+        env = _baseline_env() if baseline is not None else dict(_baseline_env(), ARTVEH_SPIN_STATS="1")
     if spin is not None:
         env["ARTVEH_SPIN"] = spin
     load0 = os.getloadavg()[0]
@@ -274,7 +278,8 @@ def main() -> int:
                 tag = "" if checkout is None else "baseline-"
                 row = _run(label, theirs if checkout is not None else scenario,
                            base / f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-compose{COMPOSE[composed]}-{k}",
-                           spin, viz, args.viz_watch, args.viz_client, checkout, composed and checkout is None)
+                           spin, viz, args.viz_watch, args.viz_client, checkout, composed and checkout is None,
+                           symmetric=args.baseline is not None)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
                 shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "
