@@ -257,3 +257,19 @@ def test_integrate_held_rate_is_rk4_step_bit_for_bit():
             ref[3] = min(max(ref[3], -gmax), gmax)
             total += rate
         assert np.array_equal(got, ref) and applied == total / 20
+
+
+def test_rk4_step_floats_is_rk4_step_bit_for_bit_and_refuses_a_singular_stage():
+    from artveh_model.kinematics import rk4_step_floats
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        x0 = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-7, 7), rng.uniform(-0.78, 0.78)])
+        v, gd, dt = float(rng.uniform(-3, 3)), float(rng.uniform(-2, 2)), float(rng.uniform(1e-3, 0.5))
+        beta, alpha = float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.3, 0.3))
+        want = rk4_step(x0, np.array([v, gd]), P, dt, beta, alpha)
+        got = rk4_step_floats(*(float(c) for c in x0), v, gd, beta, alpha, P.l1, P.l2, dt)
+        assert np.array_equal(np.array(got), want)
+    # l1 cos(gamma - alpha) + l2 cos(alpha) = 0 with l1 = l2 at gamma = pi, alpha = 0
+    with pytest.raises(ModelError, match="singular"):
+        rk4_step_floats(0.0, 0.0, 0.0, math.pi, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.1)

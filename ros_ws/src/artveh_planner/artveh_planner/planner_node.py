@@ -94,7 +94,7 @@ class PlannerNode(LockstepNode):
         level = DiagnosticStatus.WARN if mode == "unreachable" else DiagnosticStatus.OK
         extra = {"last_rejection": self.last_rejection} if self.last_rejection else {}
         return diagnostic_array_cdr(stamp, PLANNER, {"mode": mode, **values, "rejected": self.rejected, **extra},
-                                level=level, message=mode, hardware_id="artveh")
+                                    level=level, message=mode, hardware_id="artveh")
 
     # ------------------------------------------------------------------ callbacks
     def _on_odom(self, msg: Odometry) -> None:

@@ -36,7 +36,7 @@ _SCAN_FIELDS = struct.Struct("<7f")
 _ZERO36 = (0.0,) * 36
 
 
-class Time(Protocol):
+class Stamp(Protocol):
     """A builtin_interfaces/Time or anything with its two fields."""
 
     sec: int
@@ -88,7 +88,7 @@ class CdrWriter:
         for t in texts:
             self.string(t)
 
-    def stamp(self, stamp: Time) -> None:
+    def stamp(self, stamp: Stamp) -> None:
         """A builtin_interfaces/Time (int32 sec, uint32 nanosec)."""
         self._align(4)
         self._buf += _STAMP.pack(int(stamp.sec), int(stamp.nanosec))
@@ -98,7 +98,7 @@ class CdrWriter:
         self._align(4)
         self._buf += _STAMP.pack(*divmod(ns, NS_PER_S))
 
-    def header(self, stamp: Time, frame_id: str) -> None:
+    def header(self, stamp: Stamp, frame_id: str) -> None:
         """A std_msgs/Header."""
         self.stamp(stamp)
         self.string(frame_id)
@@ -113,14 +113,14 @@ class CdrWriter:
         return bytes(self._buf)
 
 
-def header_cdr(stamp: Time, frame_id: str) -> bytes:
+def header_cdr(stamp: Stamp, frame_id: str) -> bytes:
     """A std_msgs/Header's fields alone (no encapsulation), for :meth:`CdrWriter.raw` with
     ``align=4``: a message that repeats one header (every PoseStamped of a Path) writes it once."""
     text = frame_id.encode("utf-8") + b"\0"
     return _STAMP.pack(int(stamp.sec), int(stamp.nanosec)) + _U32.pack(len(text)) + text
 
 
-def clock_cdr(stamp: Time) -> bytes:
+def clock_cdr(stamp: Stamp) -> bytes:
     """rosgraph_msgs/Clock."""
     w = CdrWriter()
     w.stamp(stamp)
@@ -134,7 +134,7 @@ def int32_cdr(value: int) -> bytes:
     return w.getvalue()
 
 
-def vector3_stamped_cdr(stamp: Time, frame_id: str, x: float, y: float, z: float = 0.0) -> bytes:
+def vector3_stamped_cdr(stamp: Stamp, frame_id: str, x: float, y: float, z: float = 0.0) -> bytes:
     """geometry_msgs/Vector3Stamped."""
     w = CdrWriter()
     w.header(stamp, frame_id)
@@ -142,7 +142,7 @@ def vector3_stamped_cdr(stamp: Time, frame_id: str, x: float, y: float, z: float
     return w.getvalue()
 
 
-def joint_state_cdr(stamp: Time, names: Sequence[str], position: Sequence[float] = (),
+def joint_state_cdr(stamp: Stamp, names: Sequence[str], position: Sequence[float] = (),
                     velocity: Sequence[float] = (), effort: Sequence[float] = (), frame_id: str = "") -> bytes:
     """sensor_msgs/JointState."""
     w = CdrWriter()
@@ -154,7 +154,7 @@ def joint_state_cdr(stamp: Time, names: Sequence[str], position: Sequence[float]
     return w.getvalue()
 
 
-def odometry_cdr(stamp: Time, frame_id: str, child_frame_id: str, position: Sequence[float],
+def odometry_cdr(stamp: Stamp, frame_id: str, child_frame_id: str, position: Sequence[float],
                  orientation: Sequence[float], linear: Sequence[float], angular: Sequence[float],
                  pose_covariance: Sequence[float] = _ZERO36, twist_covariance: Sequence[float] = _ZERO36) -> bytes:
     """nav_msgs/Odometry.
@@ -173,7 +173,7 @@ def odometry_cdr(stamp: Time, frame_id: str, child_frame_id: str, position: Sequ
     return w.getvalue()
 
 
-def laser_scan_cdr(stamp: Time, frame_id: str, angle_min: float, angle_max: float, angle_increment: float,
+def laser_scan_cdr(stamp: Stamp, frame_id: str, angle_min: float, angle_max: float, angle_increment: float,
                    range_min: float, range_max: float, ranges: Any, time_increment: float = 0.0,
                    scan_time: float = 0.0) -> bytes:
     """sensor_msgs/LaserScan without intensities; ``ranges`` any array-like of numbers [m],
@@ -189,7 +189,7 @@ def laser_scan_cdr(stamp: Time, frame_id: str, angle_min: float, angle_max: floa
     return w.getvalue()
 
 
-def polygon_stamped_cdr(stamp: Time, frame_id: str, points: Iterable[tuple[float, float]]) -> bytes:
+def polygon_stamped_cdr(stamp: Stamp, frame_id: str, points: Iterable[tuple[float, float]]) -> bytes:
     """geometry_msgs/PolygonStamped of planar points (z = 0; float32 as Point32 holds them)."""
     pts = [(float(x), float(y)) for x, y in points]
     w = CdrWriter()
@@ -199,7 +199,7 @@ def polygon_stamped_cdr(stamp: Time, frame_id: str, points: Iterable[tuple[float
     return w.getvalue()
 
 
-def diagnostics_cdr(stamp: Time, statuses: Sequence[tuple[bytes, str, str, str, Sequence[tuple[str, str]]]],
+def diagnostics_cdr(stamp: Stamp, statuses: Sequence[tuple[bytes, str, str, str, Sequence[tuple[str, str]]]],
                          ) -> bytes:
     """diagnostic_msgs/DiagnosticArray.
 
