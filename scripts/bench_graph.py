@@ -33,8 +33,8 @@ Both checkouts then run the same way: each its own ``scripts/run_scenario.py`` f
 plain environment (the calling shell's variables changed the figures: one shell here made
 the same code's graph cost 19 % more CPU per tick than a plain environment did, so a
 comparison that ran only one side in it was biased). CPU per tick is then the processes'
-whole CPU (older checkouts print no spin-loop CPU). ``--compose both`` alternates each run with the answering nodes in
-separate processes and in one container (``run_scenario --compose``) and prints the ratio;
+whole CPU (older checkouts print no spin-loop CPU). ``--compose both`` alternates each run
+with the answering nodes in separate processes and in one container (``run_scenario --compose``) and prints the ratio;
 ``--compose on`` runs this checkout composed (also against ``--baseline``).
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
@@ -162,7 +162,9 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
         env = dict(os.environ, ARTVEH_SPIN_STATS="1")
     else:  # a checkout's own entry point, environment and nodes, from a plain environment
         cmd = [str((baseline or artveh_env.ROOT) / "scripts" / "run_scenario.py"), *args]
-        env = _baseline_env() if baseline is not None else dict(_baseline_env(), ARTVEH_SPIN_STATS="1")
+        env = _baseline_env()
+        if baseline is None:
+            env["ARTVEH_SPIN_STATS"] = "1"
     if spin is not None:
         env["ARTVEH_SPIN"] = spin
     load0 = os.getloadavg()[0]

@@ -14,8 +14,8 @@ The first tick is the first from ``--from`` on at which every publisher the faul
 matched the nodes the fault is aimed at, the recorder, and every other reader it can reach
 (:func:`_matched`): DDS drops what a publisher sends before a reader has matched it, and the
 recorder subscribes to a topic only once it has seen a publisher of it, so an earlier fault
-would reach a node but not the bag, or neither. It exits after the last tick it was told, or after ``--timeout``
-wall seconds.
+would reach a node but not the bag, or neither. It exits after the last tick it was told, or
+after ``--timeout`` wall seconds.
 """
 from __future__ import annotations
 

@@ -75,8 +75,7 @@ class ConverterNode(LockstepNode):
                   self.create_subscription(Path, "planner/path", self._on_path,
                                            STATE_QOS if self.path_per_tick else LATCHED_QOS)]
         self.answered_ns: int | None = None
-        self.cached: bytes | None = None  # the answered tick's error state, serialised
-        self.cached_errors: tuple[float, float, float] | None = None
+        self.cached_errors: tuple[float, float, float] | None = None  # of the answered tick
         # reference mode: no odometry (so no tick 0) before the latched path has come
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS),
@@ -90,8 +89,8 @@ class ConverterNode(LockstepNode):
         if state is None:
             return
         ns = stamp_to_ns(msg.header.stamp)
-        if ns == self.answered_ns and self.cached is not None:
-            self.pub.publish(self.cached)  # a re-sent tick: answer again
+        if ns == self.answered_ns and self.cached_errors is not None:
+            self._publish(ns, self.cached_errors)  # a re-sent tick: answer again
             return
         self.add_input("odom", ns, state)
 
@@ -141,8 +140,7 @@ class ConverterNode(LockstepNode):
         """Answer tick ``ns`` with ``(e_d, e_h, e_c)`` (cached for a re-sent tick)."""
         self.answered_ns = ns
         self.cached_errors = errors
-        self.cached = vector3_stamped_cdr(set_stamp(Time(), ns), "map", *errors)
-        self.pub.publish(self.cached)
+        self.pub.publish(vector3_stamped_cdr(set_stamp(Time(), ns), "map", *errors))
 
 
 def main(args: list[str] | None = None) -> None:
