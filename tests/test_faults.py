@@ -40,7 +40,7 @@ from graph_runs import ROOT, SCENARIOS, Run, run_cli, run_scenario
 pytestmark = [pytest.mark.faults, pytest.mark.graph]
 
 HERE = Path(__file__).resolve().parent
-#: A killed orchestrator's nodes must all be gone within this [s] (SIGKILL / SIGTERM on parent death).
+#: A killed orchestrator's nodes must all be gone within this [s] (SIGKILL / SIGHUP on parent death).
 ORPHAN_DEADLINE_S = 3.0
 GMAX = 0.785  # max_articulation of the Paper C / u-trap vehicles [rad]
 
@@ -309,7 +309,7 @@ def test_sigkill_of_the_orchestrator_leaves_no_orphan_and_no_cross_talk(tmp_path
     from artveh_sim.bag.reader import read_raw_bag
 
     raw = read_raw_bag(out)
-    assert raw.complete and raw.counts()["/clock"] > 5  # the recorder closed its bag on SIGTERM
+    assert raw.complete and raw.counts()["/clock"] > 5  # the recorder closed its bag on SIGHUP
     s = _summary(out)
     assert s["outcome"] == "failed" and "killed" in s["failure"]
     assert {p.name for p in (out / "logs").iterdir()} >= {"plant.log", "recorder.log", "mpc.log"}

@@ -7,7 +7,7 @@ takes every message the others sent).
 The nodes never outlive the orchestrator: each is started with a parent-death signal
 (``prctl(PR_SET_PDEATHSIG)``, set between fork and exec, and again by the node's own
 runtime, ``artveh_ros.node_runtime``, for a wrapper such as ``ros2 run`` in between):
-SIGKILL for the nodes, SIGTERM for the recorder (it closes its bag). Each also inherits the
+SIGKILL for the nodes, SIGHUP for the recorder (it closes its bag). Each also inherits the
 run's domain lease (``pass_fds``), so the flock'ed lease is held until the last node has
 exited, whatever happens to the orchestrator.
 """
@@ -46,9 +46,11 @@ def clean_exit(code: int) -> bool:
 
 
 def death_signal(spec: NodeSpec) -> int:
-    """The signal a node gets when the orchestrator dies: SIGTERM for the recorder (it closes
-    its bag on it), SIGKILL for the others (nothing of theirs needs closing)."""
-    return int(signal.SIGTERM if spec.name == "recorder" else signal.SIGKILL)
+    """The signal a node gets when the orchestrator dies: SIGHUP for the recorder (it closes its
+    bag on it; a signal of its own because the kernel sends it once per dying thread of the
+    orchestrator, and a repeated SIGTERM would read as a second request to hurry,
+    ``artveh_ros.node_runtime``), SIGKILL for the others (nothing of theirs needs closing)."""
+    return int(signal.SIGHUP if spec.name == "recorder" else signal.SIGKILL)
 
 
 def _die_with(parent: int, sig: int) -> Callable[[], None]:

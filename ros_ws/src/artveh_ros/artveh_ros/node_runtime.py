@@ -353,13 +353,21 @@ class LockstepNode(ArtvehNode):
 
 
 class _StopSignals:
-    """SIGINT/SIGTERM as a request to stop at a safe point (``graceful_stop``): the first sets
-    :attr:`requested`, a second raises KeyboardInterrupt at once.
+    """SIGINT/SIGTERM/SIGHUP as a request to stop at a safe point (``graceful_stop``): the first
+    sets :attr:`requested`; a second SIGINT or SIGTERM from a living parent raises
+    KeyboardInterrupt at once (a user who asks twice).
 
-    A signal that comes after the parent has died is not a second request: the kernel sends
-    the parent-death signal again each time the orphan is reparented (from the dying
-    orchestrator's threads), and cutting the drain short there would lose messages.
+    SIGHUP is the parent-death signal of a graceful node (``artveh_bringup.processes``) and never
+    cuts the stop short: the kernel sends it again each time the orphan is reparented, once per
+    thread of the dying orchestrator, while ``getppid()`` still names that process (its threads
+    share its pid), so a second SIGTERM could not be told from the first by the parent alone;
+    cutting the drain short there would lose messages, and the KeyboardInterrupt could land in
+    the middle of a bag write or of the clean-up that closes the bag. A SIGINT or SIGTERM after
+    the parent has died is not a second request either (an orphan reparented to init).
     """
+
+    #: The signals handled; SIGHUP only ever requests.
+    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
     def __init__(self) -> None:
         self.requested = False
@@ -367,11 +375,11 @@ class _StopSignals:
         self._parent = os.getppid()
 
     def install(self) -> None:
-        for s in (signal.SIGINT, signal.SIGTERM):
+        for s in self.SIGNALS:
             self._previous[s] = signal.signal(s, self._on_signal)
 
     def _on_signal(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002 - signal API
-        if self.requested and os.getppid() == self._parent:
+        if self.requested and signum != signal.SIGHUP and os.getppid() == self._parent:
             raise KeyboardInterrupt
         self.requested = True
 
@@ -383,13 +391,14 @@ class _StopSignals:
 
 @contextlib.contextmanager
 def stop_signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM ignored inside (from the main thread; elsewhere a no-op): for a step
-    that must not be cut in half, such as writing a bag's summary and footer. The process is
-    stopping anyway; the handlers in place before are restored after it."""
+    """The stop signals (:attr:`_StopSignals.SIGNALS`) ignored inside (from the main thread;
+    elsewhere a no-op): for a step that must not be cut in half, such as writing a bag's
+    summary and footer. The process is stopping anyway; the handlers in place before are
+    restored after it."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in _StopSignals.SIGNALS}
     try:
         yield
     finally:

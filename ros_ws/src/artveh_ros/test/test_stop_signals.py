@@ -1,5 +1,6 @@
 """The graceful stop's signal rules (node_runtime): a second request cuts short, an orphan's
-repeated parent-death signal does not, and a deferred step is never cut."""
+repeated parent-death signal (SIGHUP, or a SIGTERM once reparented) does not, and a deferred
+step is never cut."""
 from __future__ import annotations
 
 import os
@@ -24,6 +25,30 @@ def test_repeated_signal_of_an_orphan_is_not_a_second_request() -> None:
     stop._on_signal(signal.SIGTERM, None)
     stop._on_signal(signal.SIGTERM, None)  # the kernel's parent-death signal, again
     assert stop.requested
+
+
+def test_repeated_parent_death_signal_is_never_a_second_request() -> None:
+    # The orchestrator's threads die one by one: the kernel sends SIGHUP for each while
+    # getppid() still names the dying process (the parent is unchanged here).
+    stop = _StopSignals()
+    for _ in range(5):
+        stop._on_signal(signal.SIGHUP, None)
+    assert stop.requested
+    with pytest.raises(KeyboardInterrupt):  # a user's SIGTERM after it still hurries
+        stop._on_signal(signal.SIGTERM, None)
+
+
+def test_installed_handlers_take_sighup_and_are_restored() -> None:
+    before = {s: signal.getsignal(s) for s in _StopSignals.SIGNALS}
+    stop = _StopSignals()
+    stop.install()
+    try:
+        os.kill(os.getpid(), signal.SIGHUP)  # the default action would end this process
+        os.kill(os.getpid(), signal.SIGHUP)
+        assert stop.requested
+    finally:
+        stop.restore()
+    assert {s: signal.getsignal(s) for s in _StopSignals.SIGNALS} == before
 
 
 def test_deferred_step_survives_sigterm_and_restores_the_handler() -> None:

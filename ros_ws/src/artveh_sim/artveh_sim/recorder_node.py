@@ -56,13 +56,15 @@ The log time is therefore simulation time, monotonic per topic (re-sent ticks re
 stamp), and interleaved across topics within one tick; MCAP's message indexes order it for
 players. The latched reference /planner/path has stamp 0 and is logged at 0.
 
-Shutdown (the process runs under :func:`artveh_ros.node_runtime.run_node`): SIGINT or
-SIGTERM stops spinning with the ROS context still valid (``run_node(..., graceful_stop=True)``
-instead of rclpy's handlers, which would shut the context down at once), then the node keeps taking
+Shutdown (the process runs under :func:`artveh_ros.node_runtime.run_node`): SIGINT,
+SIGTERM or SIGHUP (a closed terminal; the parent-death signal under ``run_scenario``) stops
+spinning with the ROS context still valid (``run_node(..., graceful_stop=True)`` instead of
+rclpy's handlers, which would shut the context down at once), then the node keeps taking
 messages that are already queued until none arrived for 0.3 s (at most 2 s), then closes
-the bag (summary, final metadata.yaml with per-topic counts). A second signal closes at
-once; signals during the closing itself are ignored (a bag always gets its footer), and so
-are the repeated parent-death signals of an orphan (they are not a second request). A
+the bag (summary, final metadata.yaml with per-topic counts). A second SIGINT or SIGTERM
+closes at once; signals during the closing itself are ignored (a bag always gets its footer),
+and SIGHUP, which the kernel repeats once per dying thread of the orchestrator, is never a
+second request. A
 killed recorder (SIGKILL) leaves a bag that is complete up to its last flush
 (<= ~0.75 s old).
 """
