@@ -35,7 +35,11 @@ the same code's graph cost 19 % more CPU per tick than a plain environment did, 
 comparison that ran only one side in it was biased). CPU per tick is then the processes'
 whole CPU (older checkouts print no spin-loop CPU). ``--compose both`` alternates each run
 with the answering nodes in separate processes and in one container (``run_scenario --compose``) and prints the ratio;
-``--compose on`` runs this checkout composed (also against ``--baseline``).
+``--compose on`` runs this checkout composed (also against ``--baseline``). ``--timeline``
+has the recorder keep every message's DDS send time (its ``timeline_file`` parameter,
+:mod:`artveh_sim.bag.timeline`) and prints, per topic, when within a tick its message left its
+publisher, after the tick's /clock (p10, median, p90 over the ticks after the first 10), down
+to the next tick's /clock: where a tick's wall time goes, hop by hop.
 
 The graphs: open loop (Paper A S-curve: plant, range sensor, open-loop MPC node, recorder), path
 following (Paper C circle: + planner in reference mode, converter, switching MPC) and navigation
@@ -44,7 +48,7 @@ compare figures of one sitting (``--repeat`` runs each graph several times back 
 
     scripts/bench_graph.py [--duration S] [--repeat N] [--graphs path,...] [--spin waitset|executor|both]
                            [--viz off|on|both] [--viz-watch all|layout|none] [--viz-client normal|idle]
-                           [--compose off|on|both] [--baseline DIR] [--out DIR]
+                           [--compose off|on|both] [--baseline DIR] [--timeline] [--out DIR]
 """
 from __future__ import annotations
 
@@ -151,12 +155,16 @@ def _baseline_env() -> dict[str, str]:
 
 def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bool = False,
          watch: str = "all", client: str = "normal", baseline: Path | None = None, compose: bool = False,
-         symmetric: bool = False) -> dict:
+         symmetric: bool = False, timeline: Path | None = None) -> dict:
     from artveh_bringup.executables import executable_command
     from artveh_bringup.outcome import EXIT_COLLISION
 
     extra = ["--viz", "--viz-port", str(port := _free_port())] if viz else []
     args = [str(scenario), "--out", str(out), "--quiet", *extra, *(["--compose"] if compose else [])]
+    if timeline is not None:
+        params = timeline.with_suffix(".params.yaml")
+        params.write_text(json.dumps({"recorder": {"ros__parameters": {"timeline_file": str(timeline)}}}))
+        args += ["--params", str(params)]
     if baseline is None and not symmetric:
         cmd = executable_command("artveh_bringup", "run_scenario", args)
         env = dict(os.environ, ARTVEH_SPIN_STATS="1")
@@ -189,7 +197,21 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
             "ticks": ticks, "spin_cpu_ms_per_tick": spin_cpu, "spin_cpu_ms_per_tick_total": sum(spin_cpu.values()),
             "cpu_ms_per_tick": cpu,
             "cpu_ms_per_tick_total": sum(cpu.values()), "messages_per_tick": msgs,
-            "load_before": load0, "load_after": load1}
+            "load_before": load0, "load_after": load1,
+            "timeline": None if timeline is None else [vars(o) for o in _offsets(timeline)]}
+
+
+def _offsets(timeline: Path) -> list:
+    from artveh_sim.bag.timeline import read_timeline, tick_offsets
+
+    return tick_offsets(read_timeline(timeline), skip=10)
+
+
+def _print_timeline(rows: list[dict]) -> None:
+    """The send times within a tick, after its /clock [us]: p10, median, p90 (one table per run)."""
+    for o in rows:
+        print(f"    {o['topic']:<28} p10 {o['p10_us']:8.0f}  median {o['p50_us']:8.0f}  p90 {o['p90_us']:8.0f} us"
+              f"  ({o['ticks']} ticks)")
 
 
 def _compare(label: str, rows: list[dict], key: str, values: tuple[str, str],
@@ -246,6 +268,9 @@ def main() -> int:
     parser.add_argument("--compose", choices=(*COMPOSE, "both"), default="off",
                         help="the answering nodes in one container (run_scenario --compose); both: alternate, "
                              "print ratios")
+    parser.add_argument("--timeline", action="store_true",
+                        help="print when each topic's message of a tick was sent, after the tick's /clock "
+                             "(this checkout's runs: the recorder's timeline_file)")
     parser.add_argument("--out", type=Path, default=None, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args()
     if args.duration <= 0 or args.repeat < 1:
@@ -278,10 +303,11 @@ def main() -> int:
             for spin, viz, composed, checkout in [(s, v, c, b) for s in spins for v in vizs for c in composes
                                                   for b in checkouts]:
                 tag = "" if checkout is None else "baseline-"
-                row = _run(label, theirs if checkout is not None else scenario,
-                           base / f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-compose{COMPOSE[composed]}-{k}",
+                run = f"{tag}{name}-{spin or 'default'}-viz{VIZ[viz]}-compose{COMPOSE[composed]}-{k}"
+                timeline = base / f"{run}.timeline.csv" if args.timeline and checkout is None else None
+                row = _run(label, theirs if checkout is not None else scenario, base / run,
                            spin, viz, args.viz_watch, args.viz_client, checkout, composed and checkout is None,
-                           symmetric=args.baseline is not None)
+                           symmetric=args.baseline is not None, timeline=timeline)
                 rows.append(row)
                 nodes = "  ".join(f"{n} {ms:.2f}" for n, ms in row["spin_cpu_ms_per_tick"].items())
                 shown = (f" viz {row['viz']} ({row['viz_messages']} msgs to the client, its CPU/tick "
@@ -292,6 +318,8 @@ def main() -> int:
                       f"{row['spin_cpu_ms_per_tick_total']:6.2f} ms ({nodes}; all {row['cpu_ms_per_tick_total']:.2f})  "
                       f"msgs/tick {row['messages_per_tick']:5.1f}  "
                       f"load {row['load_before']:.2f} -> {row['load_after']:.2f}  ({row['outcome']})", flush=True)
+                if row["timeline"] is not None:
+                    _print_timeline(row["timeline"])
         mine = [r for r in rows if r["graph"] == label]
         if len(spins) > 1:
             _compare(label, mine, "spin", SPINS)

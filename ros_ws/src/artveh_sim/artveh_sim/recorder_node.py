@@ -89,6 +89,7 @@ from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
 from artveh_sim.bag.qos import make_qos
 from artveh_sim.bag.tf import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE, TfDeriver
+from artveh_sim.bag.timeline import TimelineRecorder
 from artveh_sim.bag.topics import RECORDED, topic
 from artveh_sim.bag.writer import Rosbag2McapWriter
 
@@ -164,11 +165,16 @@ class Recorder(ArtvehNode):
         flush = float(declare(self, "flush_interval", 0.5, "longest wall time data stays in memory [s]"))
         derive_tf = bool(declare(self, "derive_tf", True,
                                  "write /tf and /tf_static derived from odometry and articulation"))
+        timeline = str(declare(self, "timeline_file", "",
+                               "CSV of every message's tick and DDS send time, written at close "
+                               "(artveh_sim.bag.timeline; empty: none)")).strip()
         keep = [k for k in self.declare_parameter("keep_files", [""], ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
             description="names that may already be in output_dir (the run's own files)")).value if k]
         if not out:
             raise RecorderError("output_dir: required")
+        if timeline and not Path(timeline).resolve().parent.is_dir():
+            raise RecorderError(f"timeline_file: {timeline}: its directory does not exist")
         topics = parse_topics(entries)
         classes = {t: message_class(typ, RecorderError) for t, typ in topics.items()}
         scenario_text = self._scenario_text(scenario_file, seed)
@@ -197,6 +203,8 @@ class Recorder(ArtvehNode):
         self._clock_sim: list[int] = []
         self._last_msg_wall = time.monotonic()
         self._closed = False
+        self._timeline_file = timeline
+        self._timeline = TimelineRecorder() if timeline else None
         self._subs: dict[str, Any] = {}
         self._pending: list[str] = []
         for name in topics:
@@ -300,6 +308,8 @@ class Recorder(ArtvehNode):
             log_time = self._sim_time_at(source_ns)
         if self._closed:
             return
+        if self._timeline is not None:
+            self._timeline.add(channel, log_time, source_ns)
         if channel not in self.writer.topics:
             try:
                 offered = [qos_from_rclpy(p.qos_profile) for p in self.get_publishers_info_by_topic(channel)]
@@ -343,6 +353,11 @@ class Recorder(ArtvehNode):
         self._closed = True
         with stop_signals_deferred():  # a second Ctrl-C must not leave a bag without its footer
             self.writer.close()
+        if self._timeline is not None:
+            try:
+                self._timeline.write(self._timeline_file)
+            except OSError as exc:
+                self.get_logger().error(f"timeline_file: {exc}")
         counts = self.writer.message_counts
         total = sum(counts.values())
         self.get_logger().info(

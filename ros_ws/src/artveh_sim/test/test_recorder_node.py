@@ -193,6 +193,47 @@ def test_recorder_in_a_namespace_records_its_graph_under_resolved_names(context:
     assert raw.channels["/truck2/world/markers"].offered_qos[0].durability.name == "TRANSIENT_LOCAL"
 
 
+def test_recorder_timeline_has_every_message_with_its_tick_and_send_time(context: object, tmp_path: Path) -> None:
+    from artveh_sim.bag.timeline import NEXT_CLOCK, read_timeline, tick_offsets
+
+    ctx = context
+    timeline = tmp_path / "timeline.csv"
+    pub = rclpy.create_node("test_publisher", context=ctx)
+    rec = Recorder(context=ctx, parameter_overrides=[
+        Parameter("output_dir", value=str(tmp_path / "bag")), Parameter("timeline_file", value=str(timeline))])
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(pub)
+    try:
+        pubs = {"clock": pub.create_publisher(Clock, "/clock", 50),
+                "slip": pub.create_publisher(Vector3Stamped, "/vehicle/slip", 50),
+                "odom": pub.create_publisher(Odometry, "/vehicle/odom", 50),
+                "mode": pub.create_publisher(Int32, "/mpc/mode", 50),
+                "path": pub.create_publisher(PathMsg, "/planner/path", 50)}
+        assert _spin_until(ex, lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()))
+        _publish_ticks(ex, rec, pubs, 10)
+        assert _spin_until(ex, lambda: sum(rec.writer.message_counts.values()) == 50)
+        assert not timeline.exists()  # written when the bag is closed
+        rec.close()
+    finally:
+        ex.shutdown()
+        rec.destroy_node()
+        pub.destroy_node()
+    rows = read_timeline(timeline)
+    assert len(rows) == 50  # the recorder's own /tf is not a received message
+    ticks = {k * TICK for k in range(10)}
+    for channel in ("/clock", "/vehicle/slip", "/vehicle/odom", "/mpc/mode", "/planner/path"):
+        assert {r.stamp_ns for r in rows if r.topic == channel} == ticks, channel  # the headerless mode too
+    sent = {(r.topic, r.stamp_ns): r.source_ns for r in rows}
+    for t in ticks:  # published in this order within a tick (_publish_ticks), by one thread
+        order = [sent[(c, t)] for c in ("/clock", "/vehicle/slip", "/vehicle/odom", "/mpc/mode", "/planner/path")]
+        assert order == sorted(order) and order[0] < order[-1]
+    offsets = {o.topic: o for o in tick_offsets(rows)}
+    assert offsets["/clock"].p50_us == 0.0 and offsets["/clock"].ticks == 10
+    assert 0.0 < offsets["/vehicle/slip"].p50_us <= offsets["/planner/path"].p50_us < offsets[NEXT_CLOCK].p50_us
+    assert offsets[NEXT_CLOCK].ticks == 9
+
+
 def test_recorder_parameter_errors(context: object, tmp_path: Path) -> None:
     ctx = context
     with pytest.raises(RecorderError, match="output_dir: required"):
@@ -205,6 +246,9 @@ def test_recorder_parameter_errors(context: object, tmp_path: Path) -> None:
     with pytest.raises(RecorderError, match="scenario_file"):
         Recorder(context=ctx, parameter_overrides=[Parameter("output_dir", value=str(tmp_path / "b")),
                                                    Parameter("scenario_file", value=str(tmp_path / "none.yaml"))])
+    with pytest.raises(RecorderError, match="timeline_file: .* its directory does not exist"):
+        Recorder(context=ctx, parameter_overrides=[Parameter("output_dir", value=str(tmp_path / "c")),
+                                                   Parameter("timeline_file", value=str(tmp_path / "no" / "t.csv"))])
 
 
 def test_parse_topics() -> None:
@@ -246,7 +290,7 @@ def _publish_from_here(ctx: object, ticks: int, stop_early: Callable[[], bool] |
         node.destroy_node()
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_recorder_process_closes_bag_on_signal(context: object, tmp_path: Path, sig: int) -> None:
     bag = tmp_path / "bag"
     proc = _start_recorder(bag, "-p", f"scenario_file:={_scenario_file(tmp_path)}", "-p", "seed:=42")
