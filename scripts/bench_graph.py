@@ -204,6 +204,8 @@ def _run(label: str, scenario: Path, out: Path, spin: str | None = None, viz: bo
 def _offsets(timeline: Path) -> list:
     from artveh_sim.bag.timeline import read_timeline, tick_offsets
 
+    if not timeline.is_file():
+        raise SystemExit(f"error: the recorder wrote no timeline {timeline} (its log is in the run's logs/)")
     return tick_offsets(read_timeline(timeline), skip=10)
 
 
