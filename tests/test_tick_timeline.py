@@ -7,9 +7,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from artveh_sim.bag.timeline import NEXT_CLOCK, read_timeline
 
 from graph_runs import run_cli
+
+pytestmark = pytest.mark.graph
 
 CHAIN = ("/clock", "/vehicle/odom", "/converter/error_state", "/vehicle/cmd_articulation")
 
