@@ -354,16 +354,17 @@ class LockstepNode(ArtvehNode):
 
 class _StopSignals:
     """SIGINT/SIGTERM/SIGHUP as a request to stop at a safe point (``graceful_stop``): the first
-    sets :attr:`requested`; a second SIGINT or SIGTERM from a living parent raises
-    KeyboardInterrupt at once (a user who asks twice).
+    sets :attr:`requested`; a second SIGINT or SIGTERM from a living parent (a user who asks
+    twice) sets :attr:`hurried`, which the node's :meth:`ArtvehNode.finish` reads
+    (:func:`stop_hurried`) to end its work at its next safe point: the handler never raises,
+    so no exception lands in the middle of a bag write or of the clean-up that closes the bag.
 
     SIGHUP is the parent-death signal of a graceful node (``artveh_bringup.processes``) and never
-    cuts the stop short: the kernel sends it again each time the orphan is reparented, once per
-    thread of the dying orchestrator, while ``getppid()`` still names that process (its threads
-    share its pid), so a second SIGTERM could not be told from the first by the parent alone;
-    cutting the drain short there would lose messages, and the KeyboardInterrupt could land in
-    the middle of a bag write or of the clean-up that closes the bag. A SIGINT or SIGTERM after
-    the parent has died is not a second request either (an orphan reparented to init).
+    hurries: the kernel sends it again each time the orphan is reparented, once per thread of
+    the dying orchestrator, while ``getppid()`` still names that process (its threads share its
+    pid), so a second SIGTERM could not be told from the first by the parent alone; hurrying
+    there would cut the drain short and lose messages. A SIGINT or SIGTERM after the parent has
+    died is not a second request either (an orphan reparented to init).
     """
 
     #: The signals handled; SIGHUP only ever requests.
@@ -371,22 +372,38 @@ class _StopSignals:
 
     def __init__(self) -> None:
         self.requested = False
+        self.hurried = False
         self._previous: dict[int, Any] = {}
         self._parent = os.getppid()
 
     def install(self) -> None:
+        global _ACTIVE_STOP
         for s in self.SIGNALS:
             self._previous[s] = signal.signal(s, self._on_signal)
+        _ACTIVE_STOP = self
 
     def _on_signal(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002 - signal API
         if self.requested and signum != signal.SIGHUP and os.getppid() == self._parent:
-            raise KeyboardInterrupt
+            self.hurried = True
         self.requested = True
 
     def restore(self) -> None:
+        global _ACTIVE_STOP
         for s, h in self._previous.items():
             signal.signal(s, h)
         self._previous.clear()
+        if _ACTIVE_STOP is self:
+            _ACTIVE_STOP = None
+
+
+#: The installed graceful stop of this process, if any.
+_ACTIVE_STOP: _StopSignals | None = None
+
+
+def stop_hurried() -> bool:
+    """A second stop request has come (``graceful_stop``): a node's :meth:`ArtvehNode.finish`
+    ends what it still takes at its next safe point (the recorder closes its bag at once)."""
+    return _ACTIVE_STOP is not None and _ACTIVE_STOP.hurried
 
 
 @contextlib.contextmanager
@@ -443,7 +460,7 @@ def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = No
             queued can be taken after a signal. With ``graceful_stop`` the first SIGINT or
             SIGTERM ends spinning at a point between callbacks with the context still valid,
             and :meth:`ArtvehNode.finish` runs (the recorder drains its queues there); a
-            second signal cuts it short.
+            second signal hurries it (:func:`stop_hurried`).
     """
     run_nodes(name, [factory], args, graceful_stop=graceful_stop)
 

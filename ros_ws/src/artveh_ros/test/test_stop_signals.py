@@ -1,22 +1,20 @@
-"""The graceful stop's signal rules (node_runtime): a second request cuts short, an orphan's
-repeated parent-death signal (SIGHUP, or a SIGTERM once reparented) does not, and a deferred
-step is never cut."""
+"""The graceful stop's signal rules (node_runtime): a second request hurries (never raises),
+an orphan's repeated parent-death signal (SIGHUP, or a SIGTERM once reparented) does not, and
+a deferred step is never cut."""
 from __future__ import annotations
 
 import os
 import signal
 
-import pytest
-
-from artveh_ros.node_runtime import _StopSignals, stop_signals_deferred
+from artveh_ros.node_runtime import _StopSignals, stop_hurried, stop_signals_deferred
 
 
-def test_second_signal_from_a_living_parent_cuts_short() -> None:
+def test_second_signal_from_a_living_parent_hurries_without_raising() -> None:
     stop = _StopSignals()
     stop._on_signal(signal.SIGTERM, None)
-    assert stop.requested
-    with pytest.raises(KeyboardInterrupt):
-        stop._on_signal(signal.SIGINT, None)
+    assert stop.requested and not stop.hurried
+    stop._on_signal(signal.SIGINT, None)  # no exception: none can land inside a bag write
+    assert stop.hurried
 
 
 def test_repeated_signal_of_an_orphan_is_not_a_second_request() -> None:
@@ -24,7 +22,7 @@ def test_repeated_signal_of_an_orphan_is_not_a_second_request() -> None:
     stop._parent = os.getppid() + 1  # the parent this process had is gone: it was reparented
     stop._on_signal(signal.SIGTERM, None)
     stop._on_signal(signal.SIGTERM, None)  # the kernel's parent-death signal, again
-    assert stop.requested
+    assert stop.requested and not stop.hurried
 
 
 def test_repeated_parent_death_signal_is_never_a_second_request() -> None:
@@ -33,9 +31,9 @@ def test_repeated_parent_death_signal_is_never_a_second_request() -> None:
     stop = _StopSignals()
     for _ in range(5):
         stop._on_signal(signal.SIGHUP, None)
-    assert stop.requested
-    with pytest.raises(KeyboardInterrupt):  # a user's SIGTERM after it still hurries
-        stop._on_signal(signal.SIGTERM, None)
+    assert stop.requested and not stop.hurried
+    stop._on_signal(signal.SIGTERM, None)  # a user's SIGTERM after it still hurries
+    assert stop.hurried
 
 
 def test_installed_handlers_take_sighup_and_are_restored() -> None:
@@ -45,10 +43,13 @@ def test_installed_handlers_take_sighup_and_are_restored() -> None:
     try:
         os.kill(os.getpid(), signal.SIGHUP)  # the default action would end this process
         os.kill(os.getpid(), signal.SIGHUP)
-        assert stop.requested
+        assert stop.requested and not stop_hurried()
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert stop_hurried()
     finally:
         stop.restore()
     assert {s: signal.getsignal(s) for s in _StopSignals.SIGNALS} == before
+    assert not stop_hurried()  # no stop installed any more
 
 
 def test_deferred_step_survives_sigterm_and_restores_the_handler() -> None:

@@ -71,7 +71,6 @@ killed recorder (SIGKILL) leaves a bag that is complete up to its last flush
 from __future__ import annotations
 
 import bisect
-import contextlib
 import time
 from pathlib import Path
 from typing import Any
@@ -84,7 +83,15 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from artveh_model.errors import ArtvehError
 from artveh_ros.conversions import message_class, relative_topic
-from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, ArtvehNode, declare, run_node, stop_signals_deferred
+from artveh_ros.node_runtime import (
+    LATCHED_QOS,
+    STATE_QOS,
+    ArtvehNode,
+    declare,
+    run_node,
+    stop_hurried,
+    stop_signals_deferred,
+)
 from artveh_sim.bag.cdr import STAMPED_TYPES, cdr_leading_stamp_ns
 from artveh_sim.bag.errors import BagWriterError
 from artveh_sim.bag.qos import make_qos
@@ -338,10 +345,11 @@ class Recorder(ArtvehNode):
     # ------------------------------------------------------------------ closing
 
     def drain(self, executor: Any, idle_s: float = DRAIN_IDLE_S, max_s: float = DRAIN_MAX_S) -> None:
-        """Take queued messages until none arrived for ``idle_s`` (at most ``max_s``)."""
+        """Take queued messages until none arrived for ``idle_s`` (at most ``max_s``, and no
+        longer once a second stop signal has come: :func:`~artveh_ros.node_runtime.stop_hurried`)."""
         start = time.monotonic()
         self._last_msg_wall = min(self._last_msg_wall, start)
-        while self.context.ok() and time.monotonic() - start < max_s:
+        while self.context.ok() and time.monotonic() - start < max_s and not stop_hurried():
             if time.monotonic() - max(self._last_msg_wall, start) >= idle_s:
                 break
             executor.spin_once(timeout_sec=0.05)
@@ -368,8 +376,7 @@ class Recorder(ArtvehNode):
 
     def finish(self, executor: Any) -> None:
         """After a stop signal (``run_node``'s graceful stop): take what is queued, then close."""
-        with contextlib.suppress(KeyboardInterrupt):  # a second signal: close at once
-            self.drain(executor)
+        self.drain(executor)  # a second signal ends it at its next spin (stop_hurried)
         self.close()
 
     def destroy_node(self) -> None:

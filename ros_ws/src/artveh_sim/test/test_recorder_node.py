@@ -234,6 +234,34 @@ def test_recorder_timeline_has_every_message_with_its_tick_and_send_time(context
     assert offsets[NEXT_CLOCK].ticks == 9
 
 
+def test_a_second_stop_request_ends_the_drain_at_once(context: object, tmp_path: Path) -> None:
+    from artveh_ros.node_runtime import _StopSignals
+
+    rec = Recorder(context=context, parameter_overrides=[Parameter("output_dir", value=str(tmp_path / "bag"))])
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(rec)
+    stop = _StopSignals()
+    stop.install()
+    try:
+        rec._last_msg_wall = time.monotonic()  # as if a message had just come
+        t0 = time.monotonic()
+        rec.drain(ex, idle_s=0.3, max_s=5.0)
+        waited = time.monotonic() - t0
+        stop._on_signal(signal.SIGTERM, None)
+        stop._on_signal(signal.SIGINT, None)  # the user asks twice: hurry, no exception
+        rec._last_msg_wall = time.monotonic()
+        t0 = time.monotonic()
+        rec.drain(ex, idle_s=5.0, max_s=10.0)  # would take 5 s without the hurry
+        hurried = time.monotonic() - t0
+        rec.close()
+    finally:
+        stop.restore()
+        ex.shutdown()
+        rec.destroy_node()
+    assert waited >= 0.3 and hurried < 1.0, (waited, hurried)
+    assert read_raw_bag(tmp_path / "bag").complete
+
+
 def test_recorder_parameter_errors(context: object, tmp_path: Path) -> None:
     ctx = context
     with pytest.raises(RecorderError, match="output_dir: required"):
