@@ -34,7 +34,7 @@ plain environment (the calling shell's variables changed the figures: one shell 
 the same code's graph cost 19 % more CPU per tick than a plain environment did, so a
 comparison that ran only one side in it was biased). CPU per tick is then the processes'
 whole CPU (older checkouts print no spin-loop CPU). ``--compose both`` alternates each run
-with the answering nodes in separate processes and in one container (``run_scenario --compose``) and prints the ratio;
+with the lockstep's nodes in separate processes and in one container (``run_scenario --compose``) and prints the ratio;
 ``--compose on`` runs this checkout composed (also against ``--baseline``). ``--timeline``
 has the recorder keep every message's DDS send time (its ``timeline_file`` parameter,
 :mod:`artveh_sim.bag.timeline`) and prints, per topic, when within a tick its message left its
@@ -268,7 +268,7 @@ def main() -> int:
                              "(an older commit: git worktree add DIR REV && DIR/scripts/bootstrap) on its "
                              "own shipped scenario; print the ratio")
     parser.add_argument("--compose", choices=(*COMPOSE, "both"), default="off",
-                        help="the answering nodes in one container (run_scenario --compose); both: alternate, "
+                        help="the lockstep's nodes in one container (run_scenario --compose); both: alternate, "
                              "print ratios")
     parser.add_argument("--timeline", action="store_true",
                         help="print when each topic's message of a tick was sent, after the tick's /clock "

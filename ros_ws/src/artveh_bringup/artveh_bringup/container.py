@@ -11,10 +11,11 @@ executable (``ros2 run PACKAGE EXECUTABLE``) would start, with its own ``--ros-a
 remaps, parameters, ``--params-file``; ``--`` ends them, as in rcl) and nothing global, so
 its topics, parameters and messages are the same; only the process is shared: one Python
 runtime, one DDS participant and its threads instead of one per node, and messages between
-members delivered inside the process (Fast DDS's intra-process delivery, on by default).
-Measured (README): 9-19 % less CPU per tick for a run's graph, the same real-time factor.
-``run_scenario.py --compose`` puts every node of the lockstep's answering side in one
-container (:func:`artveh_bringup.graph.compose`).
+members delivered inside the process (Fast DDS's intra-process delivery, on by default: in
+the publishing thread, straight to the reader). ``run_scenario.py --compose`` puts the whole
+lockstep (the plant and every node that answers it) in one container
+(:func:`artveh_bringup.graph.compose`); measured (README): the Paper C circle x1.37 faster
+than a process per node, with x0.62 of the CPU.
 
 Members: :data:`COMPOSABLE`. The recorder (it drains its queues on a graceful stop, and its
 work is off the critical path: it runs best beside the others) and the live-view bridge

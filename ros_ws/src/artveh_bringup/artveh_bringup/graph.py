@@ -133,11 +133,13 @@ def ros_args(spec: NodeSpec) -> list[str]:
     return args
 
 
-#: The nodes ``run_scenario.py --compose`` puts in one container: every node that answers the
-#: plant's ticks. The plant stays apart (it publishes what only the recorder reads while the
-#: others answer: in parallel on a second core) and so does the recorder (its own work, off
-#: the critical path).
-COMPOSED = ("range_sensor", "planner", "converter", "estimator", "mpc")
+#: The nodes ``run_scenario.py --compose`` puts in one container: the whole lockstep, the
+#: plant and every node that answers its ticks. Fast DDS hands a message between two nodes of
+#: one participant to the reader in the publishing thread, so a tick's chain (plant ->
+#: converter -> MPC -> plant) crosses no process: the Paper C circle ran x1.37 faster than
+#: with a process per node, against x1.16 with the plant apart (README). The recorder stays
+#: apart (its own work, off the critical path, and its graceful stop).
+COMPOSED = ("range_sensor", "planner", "converter", "estimator", "mpc", "plant")
 
 
 def composable_names() -> tuple[str, ...]:

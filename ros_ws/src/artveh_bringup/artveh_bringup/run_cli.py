@@ -45,9 +45,10 @@ def parser(prog: str = "run_scenario") -> argparse.ArgumentParser:
                         "its values override the run's own (example: share/artveh_bringup/params/)")
     together = p.add_mutually_exclusive_group()
     together.add_argument("--compose", action="store_true",
-                   help=f"run the nodes that answer the plant's ticks ({', '.join(COMPOSED)}; those the "
-                        "graph has) in one process, a container: the same nodes and topics, less CPU per "
-                        "tick; node_cpu_seconds then names the container")
+                   help=f"run the lockstep's nodes ({', '.join(COMPOSED)}; those the graph has) in one "
+                        "process, a container: the same nodes and topics, less CPU and wall time per tick "
+                        "(every message of a tick's chain stays in the process); node_cpu_seconds then "
+                        "names the container")
     together.add_argument("--compose-nodes", metavar="NODES",
                    help="--compose with these nodes instead (comma-separated, at least two, among "
                         f"{', '.join(composable_names())})")

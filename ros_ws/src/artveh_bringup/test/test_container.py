@@ -58,13 +58,13 @@ def test_every_composable_class_exists() -> None:
         assert module.split(".")[0] == key.split("/")[0]  # the class is the executable's package's
 
 
-def test_compose_puts_the_answering_nodes_in_one_container() -> None:
+def test_compose_puts_the_lockstep_in_one_container() -> None:
     nodes = _nodes("paper_c_circle_switching")
     procs = compose(nodes)
-    assert [p.name for p in procs] == ["recorder", "container", "plant"]
+    assert [p.name for p in procs] == ["recorder", "container"]
     container = procs[1]
     assert (container.package, container.executable) == ("artveh_bringup", "container")
-    assert [m.name for m in container.members] == ["range_sensor", "planner", "converter", "mpc"]
+    assert [m.name for m in container.members] == ["range_sensor", "planner", "converter", "mpc", "plant"]
     assert all(m in nodes for m in container.members)  # the nodes themselves unchanged
     # the container's command line holds each member's own arguments, in order
     assert parse_members(ros_args(container)) == [
@@ -74,9 +74,9 @@ def test_compose_puts_the_answering_nodes_in_one_container() -> None:
 def test_compose_keeps_the_estimator_and_its_remaps() -> None:
     nodes = _nodes("circle_estimated")
     procs = compose(nodes)
-    assert [p.name for p in procs] == ["recorder", "container", "plant"]
+    assert [p.name for p in procs] == ["recorder", "container"]
     inside = {m.name: m for m in procs[1].members}
-    assert set(inside) == {"range_sensor", "planner", "converter", "estimator", "mpc"} <= set(COMPOSED)
+    assert set(inside) == {"range_sensor", "planner", "converter", "estimator", "mpc", "plant"} == set(COMPOSED)
     assert "-r" in ros_args(inside["mpc"]) and "vehicle/odom:=estimator/odom" in ros_args(inside["mpc"])
 
 
@@ -93,7 +93,7 @@ def test_compose_names_a_subset_in_graph_order() -> None:
 
 
 def test_check_compose() -> None:
-    assert set(COMPOSED) < set(composable_names()) and "plant" in composable_names()
+    assert set(COMPOSED) == set(composable_names())  # every node but the recorder and the live view
     check_compose(["converter", "mpc"])
     with pytest.raises(ValueError, match="cannot compose recorder, viz_bridge"):
         check_compose(["recorder", "mpc", "viz_bridge"])

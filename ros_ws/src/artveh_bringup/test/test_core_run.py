@@ -110,7 +110,7 @@ def _graph_run(scenario: Path, out: Path, *extra: str) -> Path:
     ("paper_d_fig7a", {"fidelity": "extended"}, ()),
     ("paper_d_fig7a", {"duration": 40.0}, ()),  # the thesis' Paper D steps (the file's fidelity)
     ("circle_estimated", {"duration": 30.0}, ()),  # the converter and the MPC on the estimator's outputs
-    # the answering nodes in one container: the same nodes, so the same series
+    # the lockstep's nodes in one container: the same nodes, so the same series
     ("paper_d_fig7a", {"fidelity": "extended"}, ("--compose",)),
     ("circle_estimated", {"duration": 30.0}, ("--compose",)),
 ])
@@ -120,10 +120,10 @@ def test_core_equals_graph(tmp_path: Path, base: str, changes: dict, extra: tupl
     graph = load_run(_graph_run(path, tmp_path / "bag", *extra))
     if extra:  # and it ran composed
         summary = json.loads((tmp_path / "bag" / "summary.json").read_text())
-        assert set(summary["node_cpu_seconds"]) == {"recorder", "container", "plant"}
-        inside = {"range_sensor", "planner", "converter", "mpc"} | ({"estimator"} if base == "circle_estimated" else set())
-        assert {k: set(v) for k, v in summary["processes"].items()} == {
-            "recorder": {"recorder"}, "container": inside, "plant": {"plant"}}
+        assert set(summary["node_cpu_seconds"]) == {"recorder", "container"}
+        inside = ({"range_sensor", "planner", "converter", "mpc", "plant"}
+                  | ({"estimator"} if base == "circle_estimated" else set()))
+        assert {k: set(v) for k, v in summary["processes"].items()} == {"recorder": {"recorder"}, "container": inside}
     core = core_run_data(run_core(load_scenario(path)))
     for name in SERIES:
         g, c = getattr(graph, name), getattr(core, name)
