@@ -102,11 +102,13 @@ def _diag_values(bag: Path, topic: str) -> list[dict[str, str]]:
     return [{kv.key: kv.value for st in m.status for kv in st.values} for _, m in _decoded(bag).get(topic, [])]
 
 
-def _start_run(scenario: Path, out: Path, *extra: str, env: dict[str, str] | None = None) -> subprocess.Popen[str]:
+def _start_run(scenario: Path, out: Path, *extra: str, env: dict[str, str] | None = None,
+               preexec_fn: Callable[[], object] | None = None) -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out",
                              str(out), "--quiet", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             stdin=subprocess.DEVNULL, env=dict(os.environ if env is None else env,
-                                                               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
+                                                               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"),
+                            preexec_fn=preexec_fn)  # noqa: PLW1509 - the test process starts no threads of its own
 
 
 def _wait(cond: Callable[[], object], timeout: float, what: str,
@@ -340,6 +342,35 @@ def test_sigterm_of_the_orchestrator_stops_cleanly(tmp_path: Path) -> None:
     from artveh_sim.bag.reader import read_raw_bag
 
     assert read_raw_bag(out).complete
+
+
+def _blocked_signals(pid: int) -> int:
+    """The signal mask of a process's main thread (bit n-1 set: signal n blocked)."""
+    status = Path(f"/proc/{pid}/status").read_text()
+    return int(status.split("SigBlk:")[1].split()[0], 16)
+
+
+@pytest.mark.parametrize("compose", [False, True])
+def test_a_run_started_with_sigint_blocked_still_stops_on_it(tmp_path: Path, compose: bool) -> None:
+    """What a Ray worker does to the graph of a sweep task: it starts it with SIGINT blocked,
+    which every child inherits. The orchestrator and every node unblock it, so a stop is a
+    SIGINT acted upon (it was ignored: each node waited out the grace period for SIGTERM)."""
+    scenario = _shortened(tmp_path, "paper_c_circle_switching", 3000.0)
+    out = tmp_path / "run"
+    proc = _start_run(scenario, out, *(["--compose"] if compose else []),
+                      preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}))
+    _wait(lambda: len(_children(proc.pid)) >= (2 if compose else 6)
+          and (_summary(out) or {}).get("sim_time", 0) > 1.0, 120, "the run", proc)
+    nodes = _children(proc.pid)
+    sigint = 1 << (signal.SIGINT - 1)
+    assert {p: _blocked_signals(p) & sigint for p in [proc.pid, *nodes]} == dict.fromkeys([proc.pid, *nodes], 0)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, (stderr, _summary(out))
+    assert not any(_alive(p) for p in nodes)
+    s = _summary(out)
+    assert s["outcome"] == "interrupted" and s["sim_time"] < 3000.0
+    assert all(code in (0, -signal.SIGINT, 130) for code in s["node_exit_codes"].values()), s["node_exit_codes"]
 
 
 def test_ctrl_c_during_start_up_leaves_no_traceback(tmp_path: Path) -> None:

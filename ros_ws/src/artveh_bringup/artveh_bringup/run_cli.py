@@ -16,6 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from artveh_ros.node_runtime import unblock_stop_signals
+
 from .errors import EXIT_INTERRUPTED, EXIT_NODE_FAILED, RunError
 from .graph import COMPOSED, composable_names
 from .runner import run
@@ -88,6 +90,7 @@ def main(argv: list[str] | None = None, *, prog: str = "run_scenario", project_r
         project_root: Default output directories go to ``<project_root>/runs`` (default: the
             current directory).
     """
+    unblock_stop_signals()  # a parent may have blocked them (a Ray worker blocks SIGINT)
     try:
         return _main(parser(prog).parse_args(argv), project_root)
     except KeyboardInterrupt:  # before the run started or after it ended: nothing to stop

@@ -1,6 +1,6 @@
 """Sweeps on Ray: every point of a spec a Ray task, results as tables and an HTML page (ROS-free driver).
 
-``scripts/sweep.py SPEC [--out DIR] [--address ADDR] [--workers N] [--engine core|graph]``:
+``scripts/sweep.py SPEC [--out DIR] [--address ADDR] [--workers N] [--engine core|graph|composed]``:
 
 * ``SPEC`` is a spec file or a shipped spec's name (``sweeps/*.yaml`` of this package);
   validated by :mod:`.sweep_spec` (one-line error, exit 2), its base scenario too.
@@ -258,7 +258,9 @@ def parser(prog: str = "sweep") -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="output directory (rerun with the same one to resume)")
     p.add_argument("--address", help="join an existing Ray cluster (e.g. 'auto' or HOST:6379)")
     p.add_argument("--workers", type=int, help="local cluster CPUs / tasks in flight (default: all CPUs)")
-    p.add_argument("--engine", choices=ENGINES, default="core", help="core (in-process cores) or graph (ROS graph)")
+    p.add_argument("--engine", choices=ENGINES, default="core",
+                   help="core (in-process cores), graph (ROS graph, a process per node) or composed (ROS graph, "
+                        "the lockstep's nodes in one container: run_scenario --compose)")
     p.add_argument("--dashboard", action="store_true", help="start Ray's dashboard (needs ray[default])")
     return p
 

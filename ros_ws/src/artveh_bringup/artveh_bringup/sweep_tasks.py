@@ -10,6 +10,8 @@ Ray cancels a task) propagates, after the graph engine's run was stopped cleanly
   records its own bag and writes its own ``summary.json`` -- then the bag's metrics
   (:func:`artveh_sim.analysis.metrics.compute_metrics`). Interrupted, the child gets SIGINT
   (the runner stops its nodes and releases its lease), then SIGKILL after a grace period.
+* ``composed``: ``graph`` with ``--compose``: the same nodes, the lockstep's in one container
+  (the same rows; a Paper C circle ran x1.37 faster than a process per node, README).
 """
 from __future__ import annotations
 
@@ -28,7 +30,7 @@ from .sweep_spec import Point, SweepSpec, scenario_data, succeeded
 
 __all__ = ["ENGINES", "run_task"]
 
-ENGINES = ("core", "graph")
+ENGINES = ("core", "graph", "composed")
 #: Wall seconds the graph runner gets to stop its nodes after SIGINT before it is killed.
 _GRACE_S = 30.0
 
@@ -51,7 +53,8 @@ def _core(data: dict[str, Any], source: str) -> tuple[dict[str, Any], str, float
     return m.to_dict(), run.end_reason, run.sim_s
 
 
-def _graph(data: dict[str, Any], task_dir: Path, timeout: float) -> tuple[dict[str, Any], str, float]:
+def _graph(data: dict[str, Any], task_dir: Path, timeout: float,
+           compose: bool = False) -> tuple[dict[str, Any], str, float]:
     from artveh_sim.analysis.metrics import compute_metrics
     from artveh_sim.analysis.run_data import load_run
 
@@ -64,8 +67,9 @@ def _graph(data: dict[str, Any], task_dir: Path, timeout: float) -> tuple[dict[s
 
         shutil.rmtree(bag)
     with open(task_dir / "run.log", "w") as log:
-        proc = subprocess.Popen([sys.executable, "-m", "artveh_bringup.run_cli", str(scenario), "--out", str(bag),
-                                 "--quiet"], stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+        cmd = [sys.executable, "-m", "artveh_bringup.run_cli", str(scenario), "--out", str(bag), "--quiet",
+               *(["--compose"] if compose else [])]
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                 start_new_session=True)
         try:
             rc = proc.wait(timeout=timeout)
@@ -99,7 +103,7 @@ def run_task(engine: str, spec: SweepSpec, base: dict[str, Any], point: Point, o
     """Run one point and return its row.
 
     Args:
-        engine: ``core`` or ``graph``.
+        engine: ``core``, ``graph`` or ``composed`` (:data:`ENGINES`).
         spec: The sweep (success rules, timeout).
         base: The base scenario's data.
         point: The point.
@@ -123,8 +127,9 @@ def run_task(engine: str, spec: SweepSpec, base: dict[str, Any], point: Point, o
         data = scenario_data(base, spec, point)
         if engine == "core":
             metrics, end, sim_s = _core(data, f"{spec.name}:{point.key}")
-        elif engine == "graph":
-            metrics, end, sim_s = _graph(data, Path(out_dir) / "tasks" / point.key, spec.timeout)
+        elif engine in ("graph", "composed"):
+            metrics, end, sim_s = _graph(data, Path(out_dir) / "tasks" / point.key, spec.timeout,
+                                         compose=engine == "composed")
         else:
             raise ValueError(f"unknown engine {engine!r} (one of {', '.join(ENGINES)})")
         row.update(status="ok", error="", end=end, success=succeeded(spec, metrics), sim_s=sim_s)

@@ -1,6 +1,6 @@
-"""The graph engine of a sweep: a ROS graph per task, its own bag and summary, the core's metrics.
+"""The graph engines of a sweep: a ROS graph per task, its own bag and summary, the core's metrics.
 
-Two tasks on the graph engine (2 Ray workers: two graphs at once, each on its own leased
+Two tasks on the graph engine (and on ``composed``, its lockstep in one container) (2 Ray workers: two graphs at once, each on its own leased
 ROS domain) give the same rows as the core engine, metric for metric, except the measured
 solve times (see ``test_core_run``).
 """
@@ -35,17 +35,21 @@ def _sweep(spec: Path, out: Path, engine: str) -> list[dict[str, str]]:
         return sorted(csv.DictReader(f), key=lambda r: r["task"])
 
 
-def test_graph_rows_equal_core_rows(tmp_path: Path) -> None:
+@pytest.mark.parametrize("engine", ["graph", "composed"])
+def test_graph_rows_equal_core_rows(tmp_path: Path, engine: str) -> None:
     spec = tmp_path / "graph2.yaml"
     spec.write_text(SPEC)
-    graph = _sweep(spec, tmp_path / "graph", "graph")
+    graph = _sweep(spec, tmp_path / "graph", engine)
     core = _sweep(spec, tmp_path / "core", "core")
     assert [r["task"] for r in graph] == [r["task"] for r in core] and len(graph) == 2
     for g, c in zip(graph, core):
-        assert g["status"] == c["status"] == "ok"
+        assert g["status"] == c["status"] == "ok" and g["engine"] == engine
         bag = tmp_path / "graph" / "tasks" / g["task"] / "bag"
         summary = json.loads((bag / "summary.json").read_text())
         assert isinstance(summary["domain_id"], int) and summary["outcome"] == "duration"
+        # composed: the lockstep's nodes in one container, the recorder apart
+        assert set(summary["node_cpu_seconds"]) == ({"recorder", "container"} if engine == "composed" else
+                                                    {"recorder", "range_sensor", "planner", "converter", "mpc", "plant"})
         bookkeeping = ("m_bag", "m_message_counts", "m_problems")
         metrics = [k for k in c if k.startswith("m_") and "solve_" not in k and k not in bookkeeping]
         assert {k: g[k] for k in metrics} == {k: c[k] for k in metrics}

@@ -352,6 +352,10 @@ class LockstepNode(ArtvehNode):
         self.add_input("joint", stamp_to_ns(msg.header.stamp), gamma)
 
 
+#: The signals that stop a node or the orchestrator.
+STOP_REQUESTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
 class _StopSignals:
     """SIGINT/SIGTERM/SIGHUP as a request to stop at a safe point (``graceful_stop``): the first
     sets :attr:`requested`; a second SIGINT or SIGTERM from a living parent (a user who asks
@@ -368,7 +372,7 @@ class _StopSignals:
     """
 
     #: The signals handled; SIGHUP only ever requests.
-    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    SIGNALS = STOP_REQUESTS
 
     def __init__(self) -> None:
         self.requested = False
@@ -423,6 +427,18 @@ def stop_signals_deferred() -> Iterator[None]:
             signal.signal(s, h)
 
 
+def unblock_stop_signals() -> None:
+    """Unblock SIGINT, SIGTERM and SIGHUP in this thread (the main one, at start-up).
+
+    A signal mask is inherited across fork and exec, and some launchers block signals in the
+    thread that starts their children: a Ray worker runs its tasks with SIGINT blocked, so a
+    graph started from a sweep task never saw the SIGINT of its stop (each of its nodes then
+    waited out a grace period for the SIGTERM, about 20 s per run, and Ray's cancellation of a
+    task could not interrupt its runner). Call before the handlers are installed.
+    """
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_REQUESTS)
+
+
 def _die_with_parent() -> None:
     """Under a supervisor (``ARTVEH_PARENT_DEATH_SIGNAL`` set), ask the kernel for that signal
     when the parent dies, and exit at once if the supervisor is already gone.
@@ -471,6 +487,7 @@ def run_nodes(name: str, factories: Sequence[Callable[[], Node]], args: list[str
     container, ``artveh_bringup.container``); a factory's :class:`ArtvehError` is the
     process's one-line error, the nodes built before it are destroyed."""
     _die_with_parent()
+    unblock_stop_signals()
     stop = _StopSignals() if graceful_stop else None
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if stop else None)
     nodes: list[Node] = []
