@@ -83,3 +83,26 @@ def test_ros2_run_entry_points(tmp_path):
     assert not (tmp_path / "out").exists()
     p = run_cli("ros2run", "artveh_bringup", "reproduce_thesis", "--only", "paper_z", timeout=120)
     assert p.returncode == 2 and "--only: 'paper_z' is neither a paper" in p.stderr, p.stderr
+
+
+def test_a_reader_that_leaves_early_is_no_error(tmp_path):
+    """``run_scenario.py ... | head -1``: the pipe closes before the result's last lines; the
+    run's exit code and files stand, and no BrokenPipeError traceback is printed."""
+    import os
+    import subprocess
+    import sys
+
+    from graph_runs import ROOT
+
+    scenario = write_scenario(tmp_path / "short.yaml", "paper_a_scurve_slip10", duration=2.0)
+    read, write = os.pipe()
+    os.close(read)  # nobody will read the result
+    with open(tmp_path / "stderr.txt", "w") as err:
+        p = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(scenario), "--out",
+                            str(tmp_path / "out"), "--quiet"], stdout=write, stderr=err, stdin=subprocess.DEVNULL,
+                           timeout=300, env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
+    os.close(write)
+    stderr = (tmp_path / "stderr.txt").read_text()
+    assert p.returncode == 0, stderr
+    assert "Traceback" not in stderr and "BrokenPipe" not in stderr
+    assert (tmp_path / "out" / "summary.json").is_file()

@@ -125,11 +125,14 @@ def _main(args: argparse.Namespace, project_root: Path | None) -> int:
         print(f"error: internal failure ({type(exc).__name__}: {exc}); traceback in {log}", file=sys.stderr)
         return EXIT_NODE_FAILED
     s = result.summary
-    print(f"outcome: {s['outcome']} at t = {s['sim_time']:.1f} s, {s['real_time_factor']}x real time"
-          + (f"; failure: {s['failure']}" if s.get("failure") else ""))
-    print(f"bag: {result.out_dir}")
-    print(f"summary: {result.out_dir / 'summary.json'}")
-    print(f"analyse: scripts/analyze_bag.py {result.out_dir} --plots {result.out_dir / 'plots'}")
+    try:
+        print(f"outcome: {s['outcome']} at t = {s['sim_time']:.1f} s, {s['real_time_factor']}x real time"
+              + (f"; failure: {s['failure']}" if s.get("failure") else ""))
+        print(f"bag: {result.out_dir}")
+        print(f"summary: {result.out_dir / 'summary.json'}")
+        print(f"analyse: scripts/analyze_bag.py {result.out_dir} --plots {result.out_dir / 'plots'}", flush=True)
+    except BrokenPipeError:  # the reader left (`| head -1`): the run and its files are complete
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
     return result.exit_code
 
 
