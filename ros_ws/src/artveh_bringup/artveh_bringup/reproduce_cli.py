@@ -2,7 +2,7 @@
 (and ``scripts/reproduce_thesis.py``).
 
     reproduce_thesis [--out report] [--jobs N] [--runs-dir DIR] [--only LIST] [--reuse]
-                     [--no-variants] [--no-study] [--study-duration S]
+                     [--no-variants] [--no-study] [--study-duration S] [--compose]
 
 Runs every shipped thesis scenario (:mod:`.reproduction`) on the graph; then, on the core engine
 (``artveh_bringup.core_run``, bit-identical series), every closed-loop one again under the other
@@ -61,6 +61,9 @@ def parser(prog: str, project_root: Path) -> argparse.ArgumentParser:
     p.add_argument("--study-duration", type=float, default=400.0,
                    help="simulated time of each study run [s] (default %(default)s: Paper C's slip schedule "
                         "up to 0.1 rad and back)")
+    p.add_argument("--compose", action="store_true",
+                   help="run each graph with run_scenario --compose: the lockstep's nodes in one container "
+                        "(the same nodes, topics and bags; less start-up and a faster tick)")
     p.add_argument("--reuse", action="store_true",
                    help="skip scenarios whose bag and summary.json already exist in the runs directory "
                         "(a run that failed is run again), and reuse the fixed-controller study's "
@@ -128,7 +131,7 @@ def main(argv: list[str] | None = None, *, prog: str = "reproduce_thesis", proje
         f"time; runs in {runs_dir}, report in {out_dir}")
 
     t_start = time.monotonic()
-    repro = Reproduction(runs_dir, args.jobs, args.reuse, say)
+    repro = Reproduction(runs_dir, args.jobs, args.reuse, say, compose=args.compose)
     if not repro.run(order):
         return EXIT_INTERRUPTED
     t_runs = repro.runs_wall_s

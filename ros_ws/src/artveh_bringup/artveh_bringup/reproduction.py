@@ -140,6 +140,8 @@ class Reproduction:
         jobs: Runs at a time.
         reuse: Keep a run whose bag and summary exist (:func:`reusable`).
         say: Receives the progress lines.
+        compose: Run each graph with ``run_scenario --compose`` (the lockstep's nodes in one
+            container: the same bags, less time).
         records: The records read so far, by name.
         runs_wall_s: Wall time from the first run's start to the last one's end [s].
     """
@@ -148,6 +150,7 @@ class Reproduction:
     jobs: int
     reuse: bool = False
     say: Callable[[str], None] = print
+    compose: bool = False
     records: dict[str, RunRecord] = field(default_factory=dict)
     runs_wall_s: float = 0.0
 
@@ -177,7 +180,8 @@ class Reproduction:
         if d.exists():
             shutil.rmtree(d)
         log_path = self.runs_dir / f"{name}.log"
-        cmd = executable_command("artveh_bringup", "run_scenario", [name, "--out", str(d)])
+        cmd = executable_command("artveh_bringup", "run_scenario",
+                                 [name, "--out", str(d), *(["--compose"] if self.compose else [])])
         t0 = time.monotonic()
         with self._lock:
             self._running[name] = "starting"

@@ -48,10 +48,14 @@ Log time (the MCAP log_time of each message; publish_time is the same):
     * a headerless message (/mpc/mode Int32, /world/markers MarkerArray): the /clock value
       that was current when it was *published*: the last /clock message whose DDS source
       timestamp is not later than this message's source timestamp (all processes share the
-      machine's clock). This does not depend on the order in which the recorder happens to
-      take its queued messages: in lockstep, mode(k) is sent after clock(k) and before
-      clock(k+1), so it is logged at exactly t_k. 0 before the first /clock; the latest
-      /clock value received when the middleware gives no source timestamp.
+      machine's clock). In lockstep, mode(k) is sent after clock(k) and before clock(k+1), so
+      it is logged at exactly t_k. This does not depend on the order in which the recorder
+      takes its queued messages: a headerless message is written only once a /clock sent
+      after it has arrived (the plant's /clock messages arrive in the order they were sent,
+      so every earlier one has arrived too), or at the close **(changed: it was written at
+      once, so a mode taken before its tick's /clock, which a fast composed graph made
+      happen, was logged one tick early)**. 0 before the first /clock; the latest /clock
+      value received when the middleware gives no source timestamp.
 The log time is therefore simulation time, monotonic per topic (re-sent ticks repeat a
 stamp), and interleaved across topics within one tick; MCAP's message indexes order it for
 players. The latched reference /planner/path has stamp 0 and is logged at 0.
@@ -72,6 +76,7 @@ from __future__ import annotations
 
 import bisect
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -105,6 +110,8 @@ __all__ = ["Recorder", "RecorderError", "main", "parse_topics", "qos_from_rclpy"
 DEPTH = 1000
 DRAIN_IDLE_S = 0.3
 DRAIN_MAX_S = 2.0
+# Headerless messages kept waiting for a later /clock at most (more: the /clock has stopped).
+_MAX_WAITING = 1000
 
 
 class RecorderError(ArtvehError):
@@ -208,6 +215,8 @@ class Recorder(ArtvehNode):
         # (source timestamp [wall ns], sim time [ns]) of the /clock messages, in arrival order
         self._clock_src: list[int] = []
         self._clock_sim: list[int] = []
+        # headerless messages waiting for a /clock sent after them: (source ns, name, channel, data)
+        self._waiting: deque[tuple[int, str, str, bytes]] = deque()
         self._last_msg_wall = time.monotonic()
         self._closed = False
         self._timeline_file = timeline
@@ -301,6 +310,8 @@ class Recorder(ArtvehNode):
         self._last_msg_wall = time.monotonic()
         stamp = cdr_leading_stamp_ns(data) if stamped else None
         source_ns = int(info.get("source_timestamp", 0)) if isinstance(info, dict) else 0
+        if self._closed:
+            return
         if channel == self._clock_channel and stamp is not None:
             self._clock_ns = max(self._clock_ns, stamp)
             if source_ns > 0:
@@ -310,11 +321,25 @@ class Recorder(ArtvehNode):
                 if len(self._clock_src) > 20000:  # headerless messages are never that late
                     del self._clock_src[:10000], self._clock_sim[:10000]
         if stamp is not None and stamp >= 0:
-            log_time = stamp
-        else:
-            log_time = self._sim_time_at(source_ns)
-        if self._closed:
-            return
+            self._write(name, channel, data, stamp, source_ns)
+        elif source_ns > 0 and self._clock_src and self._clock_src[-1] <= source_ns:
+            self._waiting.append((source_ns, name, channel, data))  # its tick's /clock may still be queued
+            if len(self._waiting) > _MAX_WAITING:  # a /clock that stopped: the best time known now
+                self._release_waiting(newer_than=self._waiting[1][0])
+        else:  # sent before the newest /clock received (or no /clock in this graph at all)
+            self._write(name, channel, data, self._sim_time_at(source_ns), source_ns)
+        if channel == self._clock_channel and self._waiting:
+            self._release_waiting(newer_than=self._clock_src[-1] if self._clock_src else 0)
+
+    def _release_waiting(self, newer_than: int | None) -> None:
+        """Write the waiting headerless messages sent before ``newer_than`` [wall ns] (None: all)."""
+        waiting = self._waiting
+        while waiting and (newer_than is None or waiting[0][0] < newer_than):
+            source_ns, name, channel, data = waiting.popleft()
+            self._write(name, channel, data, self._sim_time_at(source_ns), source_ns)
+
+    def _write(self, name: str, channel: str, data: bytes, log_time: int, source_ns: int) -> None:
+        """One message into the bag at ``log_time`` [ns] (and the timeline, and /tf)."""
         if self._timeline is not None:
             self._timeline.add(channel, log_time, source_ns)
         if channel not in self.writer.topics:
@@ -358,6 +383,7 @@ class Recorder(ArtvehNode):
         """Close the bag (idempotent). Returns the per-topic message counts."""
         if self._closed:
             return self.writer.message_counts
+        self._release_waiting(None)  # no later /clock will come: at the latest one's tick
         self._closed = True
         with stop_signals_deferred():  # a second Ctrl-C must not leave a bag without its footer
             self.writer.close()

@@ -116,7 +116,9 @@ def test_recorder_in_process(context: object, tmp_path: Path) -> None:
         _publish_ticks(ex, rec, pubs, 10)
         want = {"/clock": 10, "/vehicle/slip": 10, "/vehicle/odom": 10, "/mpc/mode": 10,
                 "/planner/path": 10, "/world/markers": 1}
-        assert _spin_until(ex, lambda: rec.writer.message_counts == want), rec.writer.message_counts
+        # the last mode waits for a /clock sent after it (none comes), then for the close
+        before = dict(want, **{"/mpc/mode": 9})
+        assert _spin_until(ex, lambda: rec.writer.message_counts == before), rec.writer.message_counts
         counts = rec.close()
         assert counts == want
         assert rec.close() == want  # idempotent
@@ -150,6 +152,41 @@ def test_recorder_in_process(context: object, tmp_path: Path) -> None:
     run = load_run(bag)
     assert run.name == "rec_test" and run.scenario is not None and len(run.odom) == 10
     assert list(run.mode.mode) == [1 + k % 3 for k in range(10)]
+
+
+def test_a_headerless_message_taken_before_its_ticks_clock_is_logged_at_that_tick(context: object,
+                                                                                   tmp_path: Path) -> None:
+    """mode(k) is sent after clock(k); a recorder that takes it first (its queues are read one
+    subscription at a time) still logs it at t_k: it waits for a /clock sent after it."""
+    from rclpy.serialization import serialize_message
+
+    rec = Recorder(context=context, parameter_overrides=[
+        Parameter("output_dir", value=str(tmp_path / "bag")),
+        Parameter("scenario_file", value=str(_scenario_file(tmp_path))),
+    ])
+    try:
+        clock, mode = rec.channel_names["/clock"], rec.channel_names["/mpc/mode"]
+
+        def send(name: str, msg: object, source_ns: int) -> None:
+            channel = clock if name == "/clock" else mode
+            rec._on_message(name, channel, name == "/clock", serialize_message(msg),  # noqa: SLF001
+                            {"source_timestamp": source_ns})
+
+        # sent: clock(0) @100, mode(0) @150, clock(1) @200, mode(1) @250, clock(2) @300, mode(2) @350
+        send("/clock", Clock(clock=_t(0)), 100)
+        send("/mpc/mode", Int32(data=0), 150)  # in order
+        send("/mpc/mode", Int32(data=1), 250)  # taken before clock(1)
+        assert rec.writer.message_counts.get("/mpc/mode", 0) == 0  # mode(0) waits too: no later /clock yet
+        send("/clock", Clock(clock=_t(TICK)), 200)
+        assert rec.writer.message_counts["/mpc/mode"] == 1  # mode(0) written, mode(1) sent after clock(1)
+        send("/clock", Clock(clock=_t(2 * TICK)), 300)
+        send("/mpc/mode", Int32(data=2), 350)  # the last: written at the close
+        assert rec.writer.message_counts["/mpc/mode"] == 2
+        assert rec.close()["/mpc/mode"] == 3
+    finally:
+        rec.destroy_node()
+    raw = read_raw_bag(tmp_path / "bag")
+    assert [m.log_time for m in raw.messages if m.topic == "/mpc/mode"] == [0, TICK, 2 * TICK]
 
 
 def test_recorder_in_a_namespace_records_its_graph_under_resolved_names(context: object, tmp_path: Path) -> None:
@@ -212,7 +249,7 @@ def test_recorder_timeline_has_every_message_with_its_tick_and_send_time(context
                 "path": pub.create_publisher(PathMsg, "/planner/path", 50)}
         assert _spin_until(ex, lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()))
         _publish_ticks(ex, rec, pubs, 10)
-        assert _spin_until(ex, lambda: sum(rec.writer.message_counts.values()) == 50)
+        assert _spin_until(ex, lambda: sum(rec.writer.message_counts.values()) == 49)  # the last mode: at the close
         assert not timeline.exists()  # written when the bag is closed
         rec.close()
     finally:
