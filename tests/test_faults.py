@@ -289,7 +289,7 @@ def test_the_plant_stops_on_the_mpcs_stop_request(tmp_path: Path) -> None:
 def test_sigkill_of_the_orchestrator_leaves_no_orphan_and_no_cross_talk(tmp_path: Path) -> None:
     """Case 3: kill -9 run_scenario; its nodes die (by PID), the lease outlives them, the bag
     is complete, summary and logs are in --out; a later run on that domain is a solo run."""
-    scenario = _shortened(tmp_path, "paper_a_scurve_slip10", 300.0)
+    scenario = _shortened(tmp_path, "paper_a_scurve_slip10", 3000.0)  # under way long enough at 120x
     out = tmp_path / "killed"
     proc = _start_run(scenario, out)
     _wait(lambda: (_summary(out) or {}).get("sim_time", 0) > 2.0, 120, "the run to be under way", proc)
@@ -327,7 +327,7 @@ def test_sigkill_of_the_orchestrator_leaves_no_orphan_and_no_cross_talk(tmp_path
 
 
 def test_sigterm_of_the_orchestrator_stops_cleanly(tmp_path: Path) -> None:
-    scenario = _shortened(tmp_path, "paper_a_scurve_slip10", 300.0)
+    scenario = _shortened(tmp_path, "paper_a_scurve_slip10", 3000.0)
     out = tmp_path / "run"
     proc = _start_run(scenario, out)
     _wait(lambda: len(_children(proc.pid)) >= 4 and (_summary(out) or {}).get("sim_time", 0) > 1.0, 120, "the run",
@@ -396,7 +396,7 @@ def test_ctrl_c_during_start_up_leaves_no_traceback(tmp_path: Path) -> None:
 def test_a_killed_recorders_bag_and_a_damaged_bag_are_read(tmp_path: Path) -> None:
     """Case 6 and 8-9: kill -9 the recorder; artveh reads the bag, rosbags only after
     recover_bag.py; flipped bytes in a chunk: analysis and replay go on past it."""
-    scenario = _shortened(tmp_path, "paper_c_circle_switching", 300.0)
+    scenario = _shortened(tmp_path, "paper_c_circle_switching", 3000.0)
     out = tmp_path / "run"
     proc = _start_run(scenario, out)
     # 20 s of simulation, and at least 3 flushed data chunks for the flipped-byte case below:
