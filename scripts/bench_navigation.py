@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
-"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph] [--fidelity F] [--planner KEY=VALUE ...]
-                       [--workers W] [--json FILE]
+"""bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph [--compose]] [--fidelity F]
+                       [--planner KEY=VALUE ...] [--workers W] [--json FILE]
 
 Navigation on generated arenas (issue 14): N arenas per family (``artveh_sim.arenas``, the
 arenas ``scripts/make_arenas.py`` writes, seeds S..S+N-1), each run closed loop with the
@@ -11,7 +11,8 @@ planner, converter and MPC of the scenario:
 * default: the ROS-free ``core`` engine (:mod:`artveh_bringup.core_run`, the graph's cores
   stepped in one process, bit-identical series to the graph);
 * ``--graph``: the full ROS graph (``scripts/run_scenario.py``; each run leases its own ROS
-  domain, so ``--workers`` may run several at once).
+  domain, so ``--workers`` may run several at once); ``--compose`` runs each graph with
+  ``run_scenario.py --compose`` (the lockstep's nodes in one container: the same series).
 
 Prints per family: success rate (goal reached and no collision), collision rate,
 unreachable rate, other endings (duration, or a run that raised: error), path length over the shortest feasible path
@@ -75,11 +76,11 @@ def _core(sc: Any) -> dict[str, Any]:
             "wall_s": run.wall_s}
 
 
-def _graph(sc_file: Path, out: Path) -> dict[str, Any]:
+def _graph(sc_file: Path, out: Path, extra: tuple[str, ...]) -> dict[str, Any]:
     from artveh_sim.analysis import compute_metrics, load_run
 
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(sc_file), "--out", str(out),
-                           "--quiet"], capture_output=True, text=True, check=False)
+                           "--quiet", *extra], capture_output=True, text=True, check=False)
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").is_file() else {}
     m = compute_metrics(load_run(out)).to_dict()
     return {"metrics": m, "update_s": [], "escape_s": [], "reason": summary.get("failure") or "",
@@ -97,9 +98,11 @@ def _ending(m: dict[str, Any]) -> str:
     return "duration"
 
 
-def _run_one(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: bool, no_reference: bool,
-             tmp: Path) -> dict[str, Any]:
-    """One generated arena, run closed loop; its row of figures (ending ``error`` if the run raised)."""
+def _run_one(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: tuple[str, ...] | None,
+             no_reference: bool, tmp: Path) -> dict[str, Any]:
+    """One generated arena, run closed loop (``graph``: None for the core engine, else the
+    graph with these extra ``run_scenario.py`` arguments); its row of figures (ending
+    ``error`` if the run raised)."""
     try:
         return _run_arena(family, seed, fidelity, planner, graph, no_reference, tmp)
     except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others' figures
@@ -130,8 +133,8 @@ def _arena_data(family: str, seed: int, fidelity: str, planner: dict[str, Any]) 
     return data
 
 
-def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: bool, no_reference: bool,
-               tmp: Path) -> dict[str, Any]:
+def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: tuple[str, ...] | None,
+               no_reference: bool, tmp: Path) -> dict[str, Any]:
     import yaml
 
     from artveh_model.scenario import parse_scenario
@@ -139,10 +142,10 @@ def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], g
     data = _arena_data(family, seed, fidelity, planner)
     sc = parse_scenario(data, f"{family}_{seed}")
     t0 = time.perf_counter()
-    if graph:
+    if graph is not None:
         f = tmp / f"{family}_{seed}.yaml"
         f.write_text(yaml.safe_dump(data, sort_keys=False))
-        r = _graph(f, tmp / f"{family}_{seed}")
+        r = _graph(f, tmp / f"{family}_{seed}", graph)
     else:
         r = _core(sc)
     m = r["metrics"]
@@ -201,6 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-n", type=int, default=10, help="arenas per family (default 10)")
     ap.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--graph", action="store_true", help="run the full ROS graph instead of the core engine")
+    ap.add_argument("--compose", action="store_true",
+                    help="with --graph: run_scenario.py --compose (the lockstep's nodes in one container)")
     ap.add_argument("--fidelity", choices=("thesis", "extended"), default="extended")
     ap.add_argument("--no-reference", action="store_true", help="skip the shortest feasible path")
     ap.add_argument("--planner", action="append", default=[], metavar="KEY=VALUE",
@@ -212,10 +217,14 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.workers < 1 or args.n < 1:
         ap.error("--workers and -n must be at least 1")
+    if args.compose and not args.graph:
+        ap.error("--compose needs --graph")
+    graph = (("--compose",) if args.compose else ()) if args.graph else None
+    engine = ("composed graph" if args.compose else "graph") if args.graph else "core"
     planner = _planner_overrides(ap, args.planner, args.families[0], args.seed, args.fidelity)
 
     print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
-          f"({os.cpu_count()} cpus); engine {'graph' if args.graph else 'core'}; fidelity {args.fidelity}"
+          f"({os.cpu_count()} cpus); engine {engine}; fidelity {args.fidelity}"
           + (f"; planner {planner}" if planner else ""),
           flush=True)
     tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
@@ -223,12 +232,12 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict[str, Any]] = []
     if args.workers == 1:
         for family, seed in jobs:
-            rows.append(_report(_run_one(family, seed, args.fidelity, planner, args.graph, args.no_reference, tmp)))
+            rows.append(_report(_run_one(family, seed, args.fidelity, planner, graph, args.no_reference, tmp)))
     else:
         # One process per arena at a time: the cores are single-threaded, and a run's CPU
         # times are thread times, so parallel runs do not inflate them (wall times they do).
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(_run_one, family, seed, args.fidelity, planner, args.graph, args.no_reference, tmp)
+            futures = [pool.submit(_run_one, family, seed, args.fidelity, planner, graph, args.no_reference, tmp)
                        for family, seed in jobs]
             for fut in as_completed(futures):
                 rows.append(_report(fut.result()))
