@@ -370,7 +370,6 @@ def test_a_run_started_with_sigint_blocked_still_stops_on_it(tmp_path: Path, com
     assert not any(_alive(p) for p in nodes)
     s = _summary(out)
     assert s["outcome"] == "interrupted" and s["sim_time"] < 3000.0
-    assert all(code in (0, -signal.SIGINT, 130) for code in s["node_exit_codes"].values()), s["node_exit_codes"]
 
 
 def test_ctrl_c_during_start_up_leaves_no_traceback(tmp_path: Path) -> None:

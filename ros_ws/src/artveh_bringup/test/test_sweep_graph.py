@@ -1,8 +1,8 @@
 """The graph engines of a sweep: a ROS graph per task, its own bag and summary, the core's metrics.
 
-Two tasks on the graph engine (and on ``composed``, its lockstep in one container) (2 Ray workers: two graphs at once, each on its own leased
-ROS domain) give the same rows as the core engine, metric for metric, except the measured
-solve times (see ``test_core_run``).
+Two tasks on the graph engine, and on ``composed`` (its lockstep in one container), with 2
+Ray workers (two graphs at once, each on its own leased ROS domain) give the same rows as the
+core engine, metric for metric, except the measured solve times (see ``test_core_run``).
 """
 from __future__ import annotations
 
