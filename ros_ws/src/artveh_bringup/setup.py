@@ -14,6 +14,7 @@ setup(
         ('share/artveh_bringup/sweeps', glob('sweeps/*.yaml')),
         ('share/artveh_bringup/params', glob('params/*.yaml')),
         ('share/artveh_bringup/foxglove', glob('foxglove/*.json')),
+        ('share/artveh_bringup/dds', glob('dds/*.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -21,6 +21,7 @@ from artveh_model.diagnostics import MPC, PLANNER, PLANT, Decoded, Key
 from artveh_model.stamps import NS_PER_S, stamp_to_ns
 
 from .graph import NodeSpec, readiness, required_publishers
+from .run_env import run_env
 
 __all__ = ["GraphMonitor", "Progress", "diagnostic_pairs", "recorder_matched"]
 
@@ -98,8 +99,7 @@ class GraphMonitor:
     """
 
     def __init__(self, domain_id: int, stop_check: Callable[[], None] | None = None) -> None:
-        os.environ["ROS_DOMAIN_ID"] = str(domain_id)
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        os.environ.update(run_env(os.environ, domain_id))
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor

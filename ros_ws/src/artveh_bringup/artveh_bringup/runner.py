@@ -36,6 +36,7 @@ from .graph import compose as compose_nodes
 from .monitor import GraphMonitor
 from .outcome import FAILED, Ending, NodeDeath, Observation, Outcome, check, conclude
 from .processes import NodeProcesses
+from .run_env import run_env
 from .scenario_files import resolve_scenario
 from .summary import bag_message_counts, build_summary, write_summary
 
@@ -269,7 +270,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
     except BaseException:
         restore_signals()
         raise
-    env = dict(os.environ, ROS_DOMAIN_ID=str(lease.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env = run_env(os.environ, lease.domain_id)
     nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime, keep_files=RUN_FILES)
     if viz_port is not None:  # before the plant (started last), so it is subscribed when tick 0 comes
         nodes.insert(len(nodes) - 1, _viz_node(prep.effective, viz_host, viz_port))
