@@ -35,6 +35,7 @@ these publishers. The truth stays on ``vehicle/*``.
 
 from __future__ import annotations
 
+import math
 import time
 
 from builtin_interfaces.msg import Time
@@ -91,6 +92,11 @@ class PlantNode(ArtvehNode):
             type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
             description="Lockstep: besides the command, the topics whose message stamped t_k must "
                         f"have come before tick k+1 ({', '.join(sorted(_GATE_TYPES))})")).value)
+        for name, value in (("resend_timeout", self.resend_timeout), ("hold_timeout", self.hold_timeout)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ArtvehError(f"parameter {name}: expected a positive number of seconds, got {value!r}")
+        if not (isinstance(self.min_subscribers, int) and self.min_subscribers >= 0):
+            raise ArtvehError(f"parameter min_subscribers: expected a whole number >= 0, got {self.min_subscribers!r}")
         self.gate_topics = [t for t in gates if t]
         unknown = [t for t in self.gate_topics if t not in _GATE_TYPES]
         if unknown:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import time
 
 import pytest
@@ -188,6 +189,22 @@ def test_unsupported_lockstep_topic_is_a_configuration_error(ros, tmp_path):
     with pytest.raises(ArtvehError, match="lockstep_topics: unsupported /odd"):
         PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
                                                     Parameter("lockstep_topics", value=["/odd"])])
+
+
+@pytest.mark.parametrize("name, value, says", [
+    ("resend_timeout", -1.0, "resend_timeout: expected a positive number of seconds, got -1.0"),
+    ("resend_timeout", 0.0, "resend_timeout: expected a positive number of seconds, got 0.0"),
+    ("hold_timeout", float("nan"), "hold_timeout: expected a positive number of seconds, got nan"),
+    ("min_subscribers", -2, "min_subscribers: expected a whole number >= 0, got -2"),
+])
+def test_bad_plant_timing_parameters_are_configuration_errors(ros, tmp_path, name, value, says):
+    """A negative resend_timeout re-published every tick at once; now it is refused, one line."""
+    from artveh_model.errors import ArtvehError
+    from artveh_sim.plant_node import PlantNode
+
+    with pytest.raises(ArtvehError, match=re.escape(says)):
+        PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
+                                                    Parameter(name, value=value)])
 
 
 def test_planner_unreachable_ends_the_run_at_its_tick(ros, tmp_path):
