@@ -41,6 +41,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -246,10 +247,22 @@ def _odometry_view(callback: Callable[[Any], Any]) -> Callable[[bytes], Any]:
     return on_odometry
 
 
-def declare(node: Node, name: str, default: Any, description: str, read_only: bool = True) -> Any:
-    """Declare a parameter with its description and return its value (read once, at start)."""
-    return node.declare_parameter(
-        name, default, ParameterDescriptor(description=description, read_only=read_only)).value
+def declare(node: Node, name: str, default: Any, description: str, read_only: bool = True,
+            param_type: int | None = None) -> Any:
+    """Declare a parameter with its description and return its value (read once, at start).
+
+    ``param_type`` (a ``rcl_interfaces.msg.ParameterType``) when the default does not tell it
+    (an array). A value of another type than the declared one (``2`` for a float parameter)
+    is an :class:`ArtvehError` naming the parameter, so the node exits with one line.
+    """
+    descriptor = ParameterDescriptor(description=description, read_only=read_only,
+                                     **({"type": param_type} if param_type is not None else {}))
+    try:
+        return node.declare_parameter(name, default, descriptor).value
+    except ParameterException as exc:  # rclpy's text: "Trying to set parameter 'x' to '2' of type ..."
+        text = str(exc).removesuffix(f": {name}")  # rclpy appends the name once more
+        hint = " (write a float, e.g. 2.0)" if isinstance(default, float) else ""
+        raise ArtvehError(f"parameter {name}: {text}{hint}") from None
 
 
 class LockstepNode(ArtvehNode):

@@ -47,7 +47,7 @@ from geometry_msgs.msg import (
     Vector3Stamped,
 )
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.serialization import deserialize_message
@@ -88,10 +88,10 @@ class PlantNode(ArtvehNode):
                            "Start at once (after min_subscribers); false: wait for a message on /plant/start.")
         self.min_subscribers = declare(self, "min_subscribers", 1,
                                       "Subscribers /vehicle/odom must have before tick 0 is published.")
-        gates = list(self.declare_parameter("lockstep_topics", [""], ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
-            description="Lockstep: besides the command, the topics whose message stamped t_k must "
-                        f"have come before tick k+1 ({', '.join(sorted(_GATE_TYPES))})")).value)
+        gates = list(declare(self, "lockstep_topics", [""],
+                             "Lockstep: besides the command, the topics whose message stamped t_k must "
+                             f"have come before tick k+1 ({', '.join(sorted(_GATE_TYPES))})",
+                             param_type=ParameterType.PARAMETER_STRING_ARRAY))
         for name, value in (("resend_timeout", self.resend_timeout), ("hold_timeout", self.hold_timeout)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ArtvehError(f"parameter {name}: expected a positive number of seconds, got {value!r}")

@@ -82,7 +82,7 @@ from typing import Any
 
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -182,9 +182,8 @@ class Recorder(ArtvehNode):
         timeline = str(declare(self, "timeline_file", "",
                                "CSV of every message's tick and DDS send time, written at close "
                                "(artveh_sim.bag.timeline; empty: none)")).strip()
-        keep = [k for k in self.declare_parameter("keep_files", [""], ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
-            description="names that may already be in output_dir (the run's own files)")).value if k]
+        keep = [k for k in declare(self, "keep_files", [""], "names that may already be in output_dir (the run's own "
+                                   "files)", param_type=ParameterType.PARAMETER_STRING_ARRAY) if k]
         if not out:
             raise RecorderError("output_dir: required")
         if timeline and not Path(timeline).resolve().parent.is_dir():

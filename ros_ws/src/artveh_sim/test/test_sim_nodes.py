@@ -207,6 +207,23 @@ def test_bad_plant_timing_parameters_are_configuration_errors(ros, tmp_path, nam
                                                     Parameter(name, value=value)])
 
 
+@pytest.mark.parametrize("name, value, says", [
+    ("resend_timeout", 2, "parameter resend_timeout: Trying to set parameter 'resend_timeout' to '2' of type "
+                          "'INTEGER', expecting type 'DOUBLE' (write a float, e.g. 2.0)"),
+    ("lockstep_topics", 3, "parameter lockstep_topics: Trying to set parameter 'lockstep_topics' to '3' of type "
+                           "'INTEGER', expecting type 'STRING_ARRAY'"),
+])
+def test_a_parameter_of_the_wrong_type_is_one_line(ros, tmp_path, name, value, says):
+    """rclpy raises InvalidParameterTypeException (a traceback, exit 1); a node says it in one line."""
+    from artveh_model.errors import ArtvehError
+    from artveh_sim.plant_node import PlantNode
+
+    with pytest.raises(ArtvehError) as err:
+        PlantNode(context=ros, parameter_overrides=[Parameter("scenario_file", value=_scenario(tmp_path)),
+                                                    Parameter(name, value=value)])
+    assert str(err.value) == says
+
+
 def test_planner_unreachable_ends_the_run_at_its_tick(ros, tmp_path):
     """A /planner/status 'unreachable' for the current tick finishes the plant there."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
