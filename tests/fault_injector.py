@@ -193,6 +193,9 @@ def main() -> int:
                     pubs["odom"].publish(odom(ns + 200_000_000_000 + k * 200_000_000, 0.0))
 
     node.create_subscription(Clock, "/clock", on_clock, state)
+    # One more /vehicle/odom subscriber: the test raises the plant's min_subscribers by one,
+    # so tick 0 waits for this process (a fast graph was at t = 4 s before it had matched).
+    node.create_subscription(Odometry, "/vehicle/odom", lambda _msg: None, state)
     print("injector ready", flush=True)
     end = time.monotonic() + args.timeout
     try:

@@ -204,8 +204,16 @@ def _data_chunks(mcap: Path) -> list[tuple[int, int]]:
 
 
 def _faulted_run(scenario: Path, out: Path, faults: str, start: float = 2.0, ticks: int = 20) -> Run:
-    """A run with the injector publishing ``faults`` next to the real messages."""
-    proc = _start_run(scenario, out)
+    """A run with the injector publishing ``faults`` next to the real messages; the plant's
+    tick 0 waits for the injector (it counts as one more /vehicle/odom subscriber)."""
+    from artveh_bringup.graph import graph_for
+    from artveh_model.scenario import load_scenario
+
+    plant = next(n for n in graph_for(load_scenario(scenario), scenario, out, False) if n.name == "plant")
+    params = out.parent / f"{out.name}_params.yaml"
+    params.write_text(yaml.safe_dump({"plant": {"ros__parameters": {
+        "min_subscribers": int(plant.params["min_subscribers"]) + 1}}}))
+    proc = _start_run(scenario, out, "--params", str(params))
     summary = _wait(lambda: _summary(out), 60, "the run's first summary")
     inj = subprocess.Popen([sys.executable, str(HERE / "fault_injector.py"), str(summary["domain_id"]), faults,
                             "--from", str(start), "--ticks", str(ticks)], stdout=subprocess.PIPE,
