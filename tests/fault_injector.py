@@ -193,11 +193,14 @@ def main() -> int:
                     pubs["odom"].publish(odom(ns + 200_000_000_000 + k * 200_000_000, 0.0))
 
     node.create_subscription(Clock, "/clock", on_clock, state)
-    # One more /vehicle/odom subscriber: the test raises the plant's min_subscribers by one,
-    # so tick 0 waits for this process (a fast graph was at t = 4 s before it had matched).
+    end = time.monotonic() + args.timeout
+    # Every publisher reaches its targets first, then one more /vehicle/odom subscriber: the
+    # test raises the plant's min_subscribers by one, so tick 0 waits until the injector can
+    # publish (a graph at 100x is past t = 2 s in 20 ms of wall time).
+    while time.monotonic() < end and not all(_matched(node, pubs[k], t) for k, t in used.items()):
+        rclpy.spin_once(node, timeout_sec=0.05)
     node.create_subscription(Odometry, "/vehicle/odom", lambda _msg: None, state)
     print("injector ready", flush=True)
-    end = time.monotonic() + args.timeout
     try:
         while rclpy.ok() and time.monotonic() < end and (sent["ticks"] < args.ticks or not sent["stop"]):
             rclpy.spin_once(node, timeout_sec=0.05)

@@ -216,7 +216,7 @@ def _faulted_run(scenario: Path, out: Path, faults: str, start: float = 2.0, tic
     proc = _start_run(scenario, out, "--params", str(params))
     summary = _wait(lambda: _summary(out), 60, "the run's first summary")
     inj = subprocess.Popen([sys.executable, str(HERE / "fault_injector.py"), str(summary["domain_id"]), faults,
-                            "--from", str(start), "--ticks", str(ticks)], stdout=subprocess.PIPE,
+                            "--from", str(start), "--ticks", str(ticks), "--timeout", "45"], stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True, env=dict(os.environ))
     try:
         stdout, stderr = proc.communicate(timeout=600)
