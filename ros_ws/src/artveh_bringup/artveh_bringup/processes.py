@@ -31,7 +31,7 @@ _PARENT_DEATH_ENV, _SUPERVISOR_ENV = "ARTVEH_PARENT_DEATH_SIGNAL", "ARTVEH_SUPER
 _PR_SET_PDEATHSIG = 1
 _LIBC = ctypes.CDLL(None, use_errno=True)
 
-__all__ = ["CommandFor", "NodeProcesses", "STOP_SIGNALS", "clean_exit"]
+__all__ = ["CommandFor", "NodeProcesses", "STOP_SIGNALS", "TEARDOWN_TIMEOUT", "clean_exit"]
 
 #: ``(package, executable, args) -> argv``; :func:`artveh_bringup.executables.executable_command` by default.
 CommandFor = Callable[[str, str, Sequence[str]], list[str]]
@@ -40,9 +40,15 @@ CommandFor = Callable[[str, str, Sequence[str]], list[str]]
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
 
 
+#: The exit status of a node process whose teardown passed its deadline
+#: (``artveh_ros.node_runtime.TEARDOWN_LIMIT_S``, a Fast DDS deadlock): its work was done.
+TEARDOWN_TIMEOUT = -signal.SIGALRM
+
+
 def clean_exit(code: int) -> bool:
-    """A node's exit code that is no error: 0, or ended by the SIGINT of a stop (-2 or 130)."""
-    return code in (0, -signal.SIGINT, 130)
+    """A node's exit code that is no error: 0, ended by the SIGINT of a stop (-2 or 130), or
+    by its own teardown deadline after its work was done (:data:`TEARDOWN_TIMEOUT`)."""
+    return code in (0, -signal.SIGINT, 130, TEARDOWN_TIMEOUT)
 
 
 def death_signal(spec: NodeSpec) -> int:

@@ -3,7 +3,7 @@
 Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, ended, sim_time,
 wall_time, real_time_factor, collision, first_collision_time, collision_bodies,
 min_clearance_front, min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks,
-messages, node_exit_codes, node_cpu_seconds, domain_id.
+messages, node_exit_codes, node_cpu_seconds, teardown_timeouts, processes, domain_id.
 
 A run in which a body overlapped an obstacle has outcome ``collision`` (exit 4) whatever came
 after it; ``ended`` says how it ended (``goal_reached``, ``duration``...; equal to ``outcome``
@@ -26,7 +26,7 @@ import yaml
 
 from .monitor import Progress
 from .outcome import Outcome
-from .processes import clean_exit
+from .processes import TEARDOWN_TIMEOUT, clean_exit
 
 __all__ = ["bag_message_counts", "build_summary", "collision_bodies", "json_safe", "shutdown_failure", "write_summary"]
 
@@ -90,6 +90,8 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         "messages": dict(messages),
         "node_exit_codes": dict(exit_codes),
         "node_cpu_seconds": dict(cpu_seconds),
+        # processes ended by their own teardown deadline (a Fast DDS deadlock at exit), no error
+        "teardown_timeouts": sorted(n for n, c in exit_codes.items() if c == TEARDOWN_TIMEOUT),
         "processes": {k: list(v) for k, v in processes.items()} if processes is not None else None,
         "domain_id": domain_id,
     }

@@ -86,6 +86,7 @@ def test_cpu_seconds_of_live_nodes(procs):
 
 def test_clean_exit_codes():
     assert [clean_exit(c) for c in (0, -2, 130, 1, -15, -9, 2)] == [True, True, True, False, False, False, False]
+    assert clean_exit(-signal.SIGALRM)  # the node's own teardown deadline, after its work
 
 
 def test_nodes_die_with_the_orchestrator(tmp_path):

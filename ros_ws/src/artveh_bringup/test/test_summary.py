@@ -12,7 +12,7 @@ KEYS = ["scenario", "scenario_file", "seed", "mode", "outcome", "failure", "ende
         "real_time_factor", "collision", "first_collision_time", "collision_bodies", "min_clearance_front",
         "min_clearance_rear",
         "distance_to_goal", "planner_mode", "mpc_fallback_ticks", "messages", "node_exit_codes",
-        "node_cpu_seconds", "processes", "domain_id"]
+        "node_cpu_seconds", "teardown_timeouts", "processes", "domain_id"]
 
 
 COMPLETED = Outcome("duration", None, 0)
@@ -47,6 +47,13 @@ def test_shutdown_errors_fill_an_empty_failure_only():
     assert shutdown_failure(codes) == "nodes exited with errors at shutdown: {'converter': 1, 'recorder': -9}"
     assert shutdown_failure({"plant": -2, "mpc": 130, "x": 0}) is None
     assert _summary(codes=codes)["failure"] == shutdown_failure(codes)
+    assert _summary(codes=codes)["teardown_timeouts"] == []
+
+
+def test_a_teardown_deadline_is_named_and_no_failure():
+    codes = {"plant": -2, "mpc": -14, "planner": 0, "recorder": 0}
+    summary = _summary(codes=codes)
+    assert summary["teardown_timeouts"] == ["mpc"] and summary["failure"] is None
     failed = _summary(Outcome("failed", "node mpc exited with code 1: x", 3), codes=codes)
     assert failed["failure"] == "node mpc exited with code 1: x"
 

@@ -14,6 +14,10 @@ Odometry: :meth:`ArtvehNode.create_subscription` hands callbacks an
 :class:`~artveh_ros.fast_odometry.OdometryView` instead of a deserialised message (the same
 fields, a sixth of the CPU); ``ARTVEH_SPIN=executor`` restores both old paths at once.
 
+Teardown: once a node's work is done (its spin has ended, :meth:`ArtvehNode.release` has
+closed its files), a kernel timer bounds the process's teardown (:data:`TEARDOWN_LIMIT_S`,
+then SIGALRM): Fast DDS 2.14 can deadlock destroying a participant.
+
 Profiling: with ``ARTVEH_PROFILE=DIR`` set, a node process runs its spin loop under
 cProfile (CPU time) and writes ``DIR/<name>-<pid>.prof`` when it stops (start-up not
 included); ``ARTVEH_SPIN_STATS`` makes it print its spin loop's CPU seconds at exit.
@@ -88,6 +92,11 @@ MATCH_SETTLE_S = 0.25
 #: Wall seconds a node waits at start-up for its inputs before it logs, once, what it waits
 #: for (a graph started by hand without one of its nodes).
 WAIT_LOG_S = 5.0
+#: Wall seconds a node process's teardown (executor, nodes, context) may take once its work is
+#: done before the kernel ends it with SIGALRM [s]. Fast DDS 2.14 can deadlock destroying a
+#: participant while the graph's other processes leave (README, Reliability); the deadlocked
+#: call holds the GIL, so only a kernel timer can end it. Below the orchestrator's 5 s grace.
+TEARDOWN_LIMIT_S = 3.0
 _PR_SET_PDEATHSIG = 1
 
 T = TypeVar("T")
@@ -185,6 +194,11 @@ class ArtvehNode(Node):
     def finish(self, executor: Executor) -> None:
         """Called by :func:`run_node` (``graceful_stop``) after a stop signal, before
         ``destroy_node``, with the context still valid (default: nothing)."""
+
+    def release(self) -> None:
+        """Called by :func:`run_node` before the teardown deadline (:data:`TEARDOWN_LIMIT_S`)
+        is armed, however the spin ended: close what must not be cut short, such as a file
+        (default: nothing)."""
 
     def checked(self, value: T | None, what: str) -> T | None:
         """``value``; when it is None (the parser refused the message), reject ``what`` first."""
@@ -474,6 +488,19 @@ def _die_with_parent() -> None:
             pass
 
 
+def arm_teardown_deadline(seconds: float = TEARDOWN_LIMIT_S) -> None:
+    """End this process with SIGALRM (exit status -14) unless :func:`disarm_teardown_deadline`
+    comes within ``seconds`` [s]: the kernel's default action, which needs no Python code to
+    run (a call that deadlocks holding the GIL cannot be ended from a Python thread)."""
+    signal.signal(signal.SIGALRM, signal.SIG_DFL)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+
+
+def disarm_teardown_deadline() -> None:
+    """Cancel :func:`arm_teardown_deadline`."""
+    signal.setitimer(signal.ITIMER_REAL, 0.0)
+
+
 def run_node(name: str, factory: Callable[[], Node], args: list[str] | None = None, *,
              graceful_stop: bool = False) -> None:
     """Create a node and spin it until SIGINT/SIGTERM or shutdown.
@@ -557,6 +584,10 @@ def run_nodes(name: str, factories: Sequence[Callable[[], Node]], args: list[str
                 out = os.environ[PROFILE_ENV]
                 os.makedirs(out, exist_ok=True)
                 profiler.dump_stats(os.path.join(out, f"{name}-{os.getpid()}.prof"))
+        for node in nodes:
+            if isinstance(node, ArtvehNode):
+                node.release()
+        arm_teardown_deadline()
         if executor is not None:
             executor.shutdown()
         for node in nodes:
@@ -564,3 +595,4 @@ def run_nodes(name: str, factories: Sequence[Callable[[], Node]], args: list[str
         if stop is not None:
             stop.restore()
         rclpy.try_shutdown()
+        disarm_teardown_deadline()

@@ -404,6 +404,10 @@ class Recorder(ArtvehNode):
         self.drain(executor)  # a second signal ends it at its next spin (stop_hurried)
         self.close()
 
+    def release(self) -> None:
+        """Close the bag (if :meth:`finish` has not) before the process's teardown deadline."""
+        self.close()
+
     def destroy_node(self) -> None:
         """Close the bag (if :meth:`finish` has not), then destroy the node."""
         try:
