@@ -2,7 +2,7 @@
 import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
 
 """bench_navigation.py [--families F ...] [-n N] [--seed S] [--graph [--compose]] [--fidelity F]
-                       [--planner KEY=VALUE ...] [--workers W] [--json FILE]
+                       [--planner KEY=VALUE ...] [--sensor KEY=VALUE ...] [--workers W] [--json FILE]
 
 Navigation on generated arenas (issue 14): N arenas per family (``artveh_sim.arenas``, the
 arenas ``scripts/make_arenas.py`` writes, seeds S..S+N-1), each run closed loop with the
@@ -20,8 +20,11 @@ unreachable rate, other endings (duration, or a run that raised: error), path le
 time to goal (median), planner update CPU time (thread time) p50/p99 of the updates that
 replanned outside escape searches, and the escape searches' p50/p99 (core engine only: the
 graph's planner does not publish its update time),
-and every failure with its seed and reason. Wall times are measured on a loaded machine:
-the load average is printed with them. Figures, not a test.
+and every failure with its seed and reason. ``--planner`` and ``--sensor`` override keys of
+the arenas' ``planner`` and ``sensor`` sections (the range sensor's ``range`` [m] sets the
+planner's sensing range too), to measure what a setting changes on the same arenas. Wall
+times are measured on a loaded machine: the load average is printed with them. Figures, not
+a test.
 """
 
 import argparse
@@ -98,13 +101,13 @@ def _ending(m: dict[str, Any]) -> str:
     return "duration"
 
 
-def _run_one(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: tuple[str, ...] | None,
-             no_reference: bool, tmp: Path) -> dict[str, Any]:
+def _run_one(family: str, seed: int, fidelity: str, overrides: dict[str, dict[str, Any]],
+             graph: tuple[str, ...] | None, no_reference: bool, tmp: Path) -> dict[str, Any]:
     """One generated arena, run closed loop (``graph``: None for the core engine, else the
     graph with these extra ``run_scenario.py`` arguments); its row of figures (ending
     ``error`` if the run raised)."""
     try:
-        return _run_arena(family, seed, fidelity, planner, graph, no_reference, tmp)
+        return _run_arena(family, seed, fidelity, overrides, graph, no_reference, tmp)
     except Exception as exc:  # noqa: BLE001 - one broken run must not lose the others' figures
         return _row(family, seed, "error", f"{type(exc).__name__}: {exc}")
 
@@ -122,24 +125,26 @@ def _row(family: str, seed: int, ending: str, reason: str, **figures: Any) -> di
     return row
 
 
-def _arena_data(family: str, seed: int, fidelity: str, planner: dict[str, Any]) -> dict[str, Any]:
-    """The generated arena's scenario at ``fidelity`` with the ``planner`` keys overridden."""
+def _arena_data(family: str, seed: int, fidelity: str, overrides: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The generated arena's scenario at ``fidelity`` with keys of its sections overridden
+    (``overrides``: section -> keys, e.g. ``{"planner": {...}, "sensor": {...}}``)."""
     from artveh_sim.arenas import make_arena
 
     data = dict(make_arena(family, seed).scenario)
     data["fidelity"] = fidelity
-    if planner:
-        data["planner"] = {**(data.get("planner") or {}), **planner}
+    for section, keys in overrides.items():
+        if keys:
+            data[section] = {**(data.get(section) or {}), **keys}
     return data
 
 
-def _run_arena(family: str, seed: int, fidelity: str, planner: dict[str, Any], graph: tuple[str, ...] | None,
-               no_reference: bool, tmp: Path) -> dict[str, Any]:
+def _run_arena(family: str, seed: int, fidelity: str, overrides: dict[str, dict[str, Any]],
+               graph: tuple[str, ...] | None, no_reference: bool, tmp: Path) -> dict[str, Any]:
     import yaml
 
     from artveh_model.scenario import parse_scenario
 
-    data = _arena_data(family, seed, fidelity, planner)
+    data = _arena_data(family, seed, fidelity, overrides)
     sc = parse_scenario(data, f"{family}_{seed}")
     t0 = time.perf_counter()
     if graph is not None:
@@ -169,30 +174,32 @@ def _report(row: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
-def _planner_overrides(ap: argparse.ArgumentParser, items: list[str], family: str, seed: int,
-                       fidelity: str) -> dict[str, Any]:
-    """``--planner KEY=VALUE`` items as a dict, validated on one arena (a bad key or value is
-    a one-line usage error before any run)."""
+def _overrides(ap: argparse.ArgumentParser, items: dict[str, list[str]], family: str, seed: int,
+               fidelity: str) -> dict[str, dict[str, Any]]:
+    """``--planner`` / ``--sensor KEY=VALUE`` items (``items``: section -> items) as section ->
+    keys, validated on one arena (a bad key or value is a one-line usage error before any run)."""
     import yaml
 
     from artveh_model.errors import ScenarioError
     from artveh_model.scenario import parse_scenario
 
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            ap.error(f"--planner {item!r}: expected KEY=VALUE")
+    out: dict[str, dict[str, Any]] = {}
+    for section, given in items.items():
+        keys = out.setdefault(section, {})
+        for item in given:
+            key, sep, value = item.partition("=")
+            if not sep or not key.strip():
+                ap.error(f"--{section} {item!r}: expected KEY=VALUE")
+            try:
+                keys[key.strip()] = yaml.safe_load(value)
+            except yaml.YAMLError as exc:
+                ap.error(f"--{section} {item!r}: the value is not YAML ({str(exc).splitlines()[0]})")
+    if any(out.values()):
         try:
-            out[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            ap.error(f"--planner {item!r}: the value is not YAML ({str(exc).splitlines()[0]})")
-    if out:
-        try:
-            parse_scenario(_arena_data(family, seed, fidelity, out), "planner overrides")
+            parse_scenario(_arena_data(family, seed, fidelity, out), "overrides")
         except ScenarioError as exc:
-            ap.error(f"--planner: {exc}")
-    return out
+            ap.error(f"--{'/--'.join(s for s, k in out.items() if k)}: {exc}")
+    return {s: k for s, k in out.items() if k}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -211,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planner", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scenario planner key in every arena (repeatable; VALUE is YAML), "
                          "e.g. escape_max_expansions=4000")
+    ap.add_argument("--sensor", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scenario sensor key in every arena (repeatable; VALUE is YAML), "
+                         "e.g. range=5.0 (the planner's sensing range follows it)")
     ap.add_argument("--workers", type=int, default=1,
                     help="arenas run at once, one process each (default 1; CPU times are per run's thread)")
     ap.add_argument("--json", type=Path, help="write every run's figures to this file")
@@ -221,23 +231,24 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--compose needs --graph")
     graph = (("--compose",) if args.compose else ()) if args.graph else None
     engine = ("composed graph" if args.compose else "graph") if args.graph else "core"
-    planner = _planner_overrides(ap, args.planner, args.families[0], args.seed, args.fidelity)
+    overrides = _overrides(ap, {"planner": args.planner, "sensor": args.sensor}, args.families[0], args.seed,
+                           args.fidelity)
 
     print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
           f"({os.cpu_count()} cpus); engine {engine}; fidelity {args.fidelity}"
-          + (f"; planner {planner}" if planner else ""),
+          + "".join(f"; {section} {keys}" for section, keys in overrides.items()),
           flush=True)
     tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
     jobs = [(family, seed) for family in args.families for seed in range(args.seed, args.seed + args.n)]
     rows: list[dict[str, Any]] = []
     if args.workers == 1:
         for family, seed in jobs:
-            rows.append(_report(_run_one(family, seed, args.fidelity, planner, graph, args.no_reference, tmp)))
+            rows.append(_report(_run_one(family, seed, args.fidelity, overrides, graph, args.no_reference, tmp)))
     else:
         # One process per arena at a time: the cores are single-threaded, and a run's CPU
         # times are thread times, so parallel runs do not inflate them (wall times they do).
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(_run_one, family, seed, args.fidelity, planner, graph, args.no_reference, tmp)
+            futures = [pool.submit(_run_one, family, seed, args.fidelity, overrides, graph, args.no_reference, tmp)
                        for family, seed in jobs]
             for fut in as_completed(futures):
                 rows.append(_report(fut.result()))
