@@ -21,6 +21,12 @@ ROOT = Path(__file__).resolve().parent.parent
 VENV_PYTHON = ROOT / ".venv" / "bin" / "python"
 INSTALL = ROOT / "ros_ws" / "install"
 _MARK = "ARTVEH_ENV"
+#: OpenBLAS picks its kernel per CPU (SkylakeX on an AVX-512 machine, Haswell on an AVX2 one),
+#: and kernels round a matrix product's last bit differently: enough for a closed loop through
+#: a generated arena to end elsewhere. The project's environment pins one kernel wherever the
+#: CPU can run it, so that a run gives the same bits on every such machine; a user's own
+#: setting of the variable wins.
+BLAS_KERNEL_ENV, BLAS_KERNEL = "OPENBLAS_CORETYPE", "Haswell"
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -29,8 +35,19 @@ def fail(message: str, code: int = 2) -> None:
     raise SystemExit(code)
 
 
+def blas_kernel(cpuinfo: str, machine: str) -> str | None:
+    """The OpenBLAS kernel to pin (:data:`BLAS_KERNEL`) on an x86-64 CPU whose flags (the text
+    of ``/proc/cpuinfo``) include AVX2 and FMA, which it needs; None elsewhere (OpenBLAS's own
+    choice)."""
+    if machine not in ("x86_64", "AMD64"):
+        return None
+    flags = next((line.split(":", 1)[1].split() for line in cpuinfo.splitlines() if line.startswith("flags")), [])
+    return BLAS_KERNEL if {"avx2", "fma"} <= set(flags) else None
+
+
 def workspace_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """The environment of a shell that sourced the workspace, with localhost-only discovery.
+    """The environment of a shell that sourced the workspace, with localhost-only discovery and
+    OpenBLAS's kernel pinned where the CPU runs it (:func:`blas_kernel`; a set one is kept).
 
     Args:
         base: environment to start from (default ``os.environ``).
@@ -50,6 +67,14 @@ def workspace_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     sourced["PATH"] = f"{VENV_PYTHON.parent}{os.pathsep}{sourced.get('PATH', '')}"
     sourced["VIRTUAL_ENV"] = str(VENV_PYTHON.parent.parent)
     sourced["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if BLAS_KERNEL_ENV not in sourced:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+        except OSError:
+            cpuinfo = ""
+        kernel = blas_kernel(cpuinfo, os.uname().machine)
+        if kernel is not None:
+            sourced[BLAS_KERNEL_ENV] = kernel
     sourced.setdefault("PYTHONUNBUFFERED", "1")
     sourced[_MARK] = str(ROOT)
     return sourced
