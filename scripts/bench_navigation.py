@@ -235,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
                            args.fidelity)
 
     print(f"load average at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
-          f"({os.cpu_count()} cpus); engine {engine}; fidelity {args.fidelity}"
+          f"({os.cpu_count()} cpus); engine {engine}; fidelity {args.fidelity}; "
+          f"OpenBLAS kernel {os.environ.get('OPENBLAS_CORETYPE') or 'its own choice'}"
           + "".join(f"; {section} {keys}" for section, keys in overrides.items()),
           flush=True)
     tmp = Path(tempfile.mkdtemp(prefix="bench_nav_"))
