@@ -355,9 +355,9 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
             else:
                 result = conclude(ending, interrupted=stop_signal is not None, error=error)
             summary = summary_of(result, codes, cpu, wall_run)
+            write_summary(prep.out_dir, summary)  # first: the monitor's teardown is Fast DDS's too
             if monitor is not None:
                 monitor.close()
-            write_summary(prep.out_dir, summary)
         finally:
             restore_signals()
     return RunResult(result.exit_code, summary, prep.out_dir)
