@@ -36,6 +36,7 @@ from .graph import compose as compose_nodes
 from .monitor import GraphMonitor
 from .outcome import FAILED, Ending, NodeDeath, Observation, Outcome, check, conclude
 from .processes import NodeProcesses
+from .provenance import provenance
 from .run_env import run_env
 from .scenario_files import resolve_scenario
 from .summary import bag_message_counts, build_summary, write_summary
@@ -271,6 +272,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         restore_signals()
         raise
     env = run_env(os.environ, lease.domain_id)
+    made_by = provenance(env)
     nodes = graph_for(scenario, prep.effective, prep.out_dir, realtime, keep_files=RUN_FILES)
     if viz_port is not None:  # before the plant (started last), so it is subscribed when tick 0 comes
         nodes.insert(len(nodes) - 1, _viz_node(prep.effective, viz_host, viz_port))
@@ -300,7 +302,7 @@ def run(scenario_arg: str, out_dir: Path | None = None, seed: int | None = None,
         return build_summary(scenario=scenario.name, scenario_file=prep.path, seed=scenario.seed, realtime=realtime,
                              outcome=outcome, progress=p, wall_time=wall, messages=bag_message_counts(prep.out_dir),
                              exit_codes=codes, cpu_seconds=cpu, domain_id=lease.domain_id,
-                             processes=processes)
+                             processes=processes, provenance=made_by)
 
     def checkpoint() -> None:
         """The summary of a run still going on (what a killed orchestrator leaves)."""

@@ -3,7 +3,8 @@
 Keys (README, "Runs"): scenario, scenario_file, seed, mode, outcome, failure, ended, sim_time,
 wall_time, real_time_factor, collision, first_collision_time, collision_bodies,
 min_clearance_front, min_clearance_rear, distance_to_goal, planner_mode, mpc_fallback_ticks,
-messages, node_exit_codes, node_cpu_seconds, teardown_timeouts, processes, domain_id.
+messages, node_exit_codes, node_cpu_seconds, teardown_timeouts, processes, domain_id,
+provenance (:mod:`.provenance`).
 
 A run in which a body overlapped an obstacle has outcome ``collision`` (exit 4) whatever came
 after it; ``ended`` says how it ended (``goal_reached``, ``duration``...; equal to ``outcome``
@@ -44,7 +45,8 @@ def _finite_or_none(x: float) -> float | None:
 def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bool, outcome: Outcome,
                   progress: Progress, wall_time: float, messages: Mapping[str, int],
                   exit_codes: Mapping[str, int], cpu_seconds: Mapping[str, float], domain_id: int,
-                  processes: Mapping[str, Sequence[str]] | None = None) -> dict[str, Any]:
+                  processes: Mapping[str, Sequence[str]] | None = None,
+                  provenance: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The content of ``summary.json``.
 
     Args:
@@ -62,6 +64,7 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         domain_id: The run's ROS_DOMAIN_ID.
         processes: Process name -> the ROS nodes it runs (``run_scenario --compose``: the
             container's members); None: one process per node, each named as its node.
+        provenance: What produced the run (:func:`.provenance.provenance`), or None.
 
     Returns:
         The summary; ``failure`` names nodes that exited with an error at shutdown when
@@ -94,6 +97,7 @@ def build_summary(*, scenario: str, scenario_file: Path, seed: int, realtime: bo
         "teardown_timeouts": sorted(n for n, c in exit_codes.items() if c == TEARDOWN_TIMEOUT),
         "processes": {k: list(v) for k, v in processes.items()} if processes is not None else None,
         "domain_id": domain_id,
+        "provenance": dict(provenance) if provenance is not None else None,
     }
     late = shutdown_failure(exit_codes)
     if late is not None and outcome.failure is None:

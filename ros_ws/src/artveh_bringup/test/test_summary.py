@@ -12,7 +12,7 @@ KEYS = ["scenario", "scenario_file", "seed", "mode", "outcome", "failure", "ende
         "real_time_factor", "collision", "first_collision_time", "collision_bodies", "min_clearance_front",
         "min_clearance_rear",
         "distance_to_goal", "planner_mode", "mpc_fallback_ticks", "messages", "node_exit_codes",
-        "node_cpu_seconds", "teardown_timeouts", "processes", "domain_id"]
+        "node_cpu_seconds", "teardown_timeouts", "processes", "domain_id", "provenance"]
 
 
 COMPLETED = Outcome("duration", None, 0)

@@ -47,6 +47,8 @@ def test_graph_rows_equal_core_rows(tmp_path: Path, engine: str) -> None:
         bag = tmp_path / "graph" / "tasks" / g["task"] / "bag"
         summary = json.loads((bag / "summary.json").read_text())
         assert isinstance(summary["domain_id"], int) and summary["outcome"] == "duration"
+        # what produced it: the kernel of this environment, handed on through Ray's worker
+        assert summary["provenance"]["openblas_coretype"] == (os.environ.get("OPENBLAS_CORETYPE") or None)
         # composed: the lockstep's nodes in one container, the recorder apart
         assert set(summary["node_cpu_seconds"]) == ({"recorder", "container"} if engine == "composed" else
                                                     {"recorder", "range_sensor", "planner", "converter", "mpc", "plant"})
