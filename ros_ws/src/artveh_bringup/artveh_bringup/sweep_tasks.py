@@ -15,6 +15,7 @@ Ray cancels a task) propagates, after the graph engine's run was stopped cleanly
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 import signal
@@ -26,6 +27,7 @@ from typing import Any
 
 import yaml
 
+from .provenance import provenance
 from .sweep_spec import Point, SweepSpec, scenario_data, succeeded
 
 __all__ = ["ENGINES", "run_task"]
@@ -99,6 +101,13 @@ def _stop(proc: subprocess.Popen[Any]) -> None:
         pass
 
 
+@functools.cache
+def _made_by() -> dict[str, Any]:
+    """The row's provenance columns, once per worker process (a worker runs one checkout)."""
+    p = provenance(os.environ)
+    return {"commit": p["commit"], "openblas_coretype": p["openblas_coretype"]}
+
+
 def run_task(engine: str, spec: SweepSpec, base: dict[str, Any], point: Point, out_dir: str) -> dict[str, Any]:
     """Run one point and return its row.
 
@@ -113,7 +122,8 @@ def run_task(engine: str, spec: SweepSpec, base: dict[str, Any], point: Point, o
         The row: ``task``, ``axis.<name>`` (label), ``index.<name>`` (position on the axis),
         ``value.<name>`` (number, when it is one), ``seed``, ``engine``, ``status``
         (``ok``/``failed``), ``error``, ``end``, ``success``, ``wall_s``, ``sim_s``, ``host``,
-        and every metric as ``m_<name>``.
+        ``commit`` and ``openblas_coretype`` (the worker's, :func:`.provenance.provenance`), and
+        every metric as ``m_<name>``.
     """
     row: dict[str, Any] = {"task": point.key, "seed": point.seed, "engine": engine}
     for name, label in point.labels.items():
@@ -122,6 +132,7 @@ def run_task(engine: str, spec: SweepSpec, base: dict[str, Any], point: Point, o
         v = point.values[name]
         row[f"value.{name}"] = float(v) if isinstance(v, int | float) and not isinstance(v, bool) else None
     row["host"] = os.uname().nodename
+    row.update(_made_by())
     t0 = time.perf_counter()
     try:
         data = scenario_data(base, spec, point)

@@ -44,6 +44,7 @@ def test_graph_rows_equal_core_rows(tmp_path: Path, engine: str) -> None:
     assert [r["task"] for r in graph] == [r["task"] for r in core] and len(graph) == 2
     for g, c in zip(graph, core):
         assert g["status"] == c["status"] == "ok" and g["engine"] == engine
+        assert g["openblas_coretype"] == c["openblas_coretype"] == (os.environ.get("OPENBLAS_CORETYPE") or "")
         bag = tmp_path / "graph" / "tasks" / g["task"] / "bag"
         summary = json.loads((bag / "summary.json").read_text())
         assert isinstance(summary["domain_id"], int) and summary["outcome"] == "duration"
