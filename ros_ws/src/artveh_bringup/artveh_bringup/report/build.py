@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import os
 import platform
-import subprocess
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..provenance import provenance
 from .criteria import REPORT_SCHEMA, criteria_dict
 from .document import render_html, render_markdown
 from .fidelity import StudyRow, fidelity_label, is_variant, write_linearisation, write_study, write_switches
@@ -75,8 +75,8 @@ def _write_sections(w: ReportWriter, papers: Sequence[str], meta: Mapping[str, A
         "is computed from those bags (artveh_sim.analysis) or, for the PER curves, from the model. Each "
         "verdict is computed from the numbers by the criterion printed under it.")
     info = [f"generated {meta.get('generated', '')}"]
-    for k, label in (("commit", "commit"), ("host", "host"), ("cpus", "CPUs"), ("jobs", "parallel runs"),
-                     ("wall_time_s", "total wall time [s]")):
+    for k, label in (("commit", "commit"), ("openblas", "OpenBLAS kernel"), ("host", "host"), ("cpus", "CPUs"),
+                     ("jobs", "parallel runs"), ("wall_time_s", "total wall time [s]")):
         if meta.get(k) is not None:
             info.append(f"{label}: {cell(meta[k]) if isinstance(meta[k], float) else meta[k]}")
     d.p("; ".join(info), "note")
@@ -138,13 +138,10 @@ def metrics_document(records: Mapping[str, RunRecord], verdicts: Sequence[Verdic
     return jsonable(doc)
 
 
-def _git_commit(root: Path) -> str | None:
-    try:
-        out = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, timeout=10)
-        return out.stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        return None
+def _short_commit(made: Mapping[str, Any]) -> str | None:
+    """The provenance's commit as git abbreviates it, ``-dirty`` when tracked files differed."""
+    commit = made.get("commit")
+    return None if commit is None else commit[:7] + ("-dirty" if made.get("dirty") else "")
 
 
 def build_report(records: Mapping[str, RunRecord], out_dir: str | os.PathLike[str], *,
@@ -172,8 +169,10 @@ def build_report(records: Mapping[str, RunRecord], out_dir: str | os.PathLike[st
     for old in figdir.glob("*.png"):
         old.unlink()
     w = ReportWriter(records, out)
-    meta = {"generated": time.strftime("%Y-%m-%d %H:%M:%S"), "commit": _git_commit(Path(__file__).resolve().parent),
-            "host": platform.node() or None, "cpus": os.cpu_count(), "jobs": jobs, "wall_time_s": wall_time_s}
+    made = provenance(os.environ)
+    meta = {"generated": time.strftime("%Y-%m-%d %H:%M:%S"), "commit": _short_commit(made),
+            "openblas": made["openblas_coretype"] or "its own choice", "host": platform.node() or None,
+            "cpus": os.cpu_count(), "jobs": jobs, "wall_time_s": wall_time_s, "provenance": made}
     _write_sections(w, list(papers), meta, study, study_note)
     md = out / "index.md"
     md.write_text(render_markdown(w.doc))
