@@ -2,11 +2,11 @@
 
 The baselines in ``tests/data/*.fingerprint.npz`` were recorded from the main branch before
 the architecture change (issue 10: planner subpackage, bag layer, bringup package, shared
-geometry, diagnostics codec) with ``python tests/bag_fingerprint.py BAG OUT.npz``. A fresh
+geometry, diagnostics codec) with what is now ``scripts/compare_runs.py --save BAG OUT.npz``. A fresh
 run of the same shipped scenario must have, on every topic, the same messages at the same
 log times and stamps, the same strings, and the same numbers: bit for bit, or, where a
 shared helper changed only the rounding of a float, within 1e-9 relative on every sampled
-message (see :mod:`bag_fingerprint`).
+message (see :mod:`artveh_sim.bag.fingerprint`).
 
 The runs pin ``controller.backend: sparse``: the baselines were recorded with the sparse QP,
 the default before the condensed form (issue 13) became it; the condensed form gives the
@@ -24,7 +24,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bag_fingerprint import compare
+from artveh_sim.bag.fingerprint import compare
+
 from graph_runs import SCENARIOS, run_scenario, write_scenario
 
 pytestmark = pytest.mark.graph

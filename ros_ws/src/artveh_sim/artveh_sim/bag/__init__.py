@@ -11,6 +11,7 @@ Modules, each importing only those listed before it (no cycle)::
     writer      Rosbag2McapWriter: a rosbag2 directory with one zstd MCAP file
     reader      read_raw_bag() -> RawBag: channels, raw messages, attachments, metadata
     recovery    recover_bag(): a complete copy of a bag whose writer was killed
+    fingerprint fingerprint(), compare_prints(): a run's behaviour per topic, and two compared
     timeline    TimelineRecorder, tick_offsets(): when each message of a tick was sent
 
 This package imports only the topic table eagerly (the orchestrator and nodes import it;

@@ -26,15 +26,15 @@ behaviour); measured times (:data:`MEASURED_KEYS`) are never compared, they are 
 behaviour. Keys added after the baseline are not read (``keys`` lists the baseline's, and
 all of them must still be there).
 
-``python tests/bag_fingerprint.py BAG OUT.npz`` writes one (used to record the baselines in
-``tests/data/``); ``tests/test_same_bags.py`` compares fresh runs with them.
+``scripts/compare_runs.py --save BAG OUT.npz`` writes one (the baselines in ``tests/data/``
+were recorded so); ``tests/test_same_bags.py`` compares fresh runs with them, and
+``scripts/compare_runs.py A B`` compares two runs (or a run and a saved fingerprint).
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -181,10 +181,10 @@ def fingerprint(bag: Path, keys: dict[str, set[str]] | None = None) -> dict[str,
 
 def save(prints: dict[str, TopicPrint], path: Path) -> None:
     """Write ``prints`` as an ``.npz`` (hashes and keys as JSON, summaries as arrays)."""
-    meta = {topic: {"count": p.count, "times": p.times.hexdigest(), "text": p.text.hexdigest(),
-                    "content": p.content.hexdigest(), "keys": sorted(p.keys)} for topic, p in prints.items()}
-    arrays = {f"summary:{topic}": np.asarray(p.summary, dtype=np.float64).reshape(-1, 4) for topic, p in prints.items()}
-    np.savez_compressed(path, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
+    meta, summaries = as_baseline(prints)
+    arrays: dict[str, Any] = {f"summary:{topic}": a for topic, a in summaries.items()}
+    arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez_compressed(path, **arrays)
 
 
 def load(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, np.ndarray]]:
@@ -194,50 +194,61 @@ def load(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, np.ndarray]]:
         return meta, {k.split(":", 1)[1]: z[k] for k in z.files if k.startswith("summary:")}
 
 
-def compare(baseline: Path, bag: Path, rtol: float = 1e-9,
-            new_topics: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
-    """Compare a bag with a saved baseline: ``(differences, topics equal only within rtol)``.
+def as_baseline(prints: dict[str, TopicPrint]) -> tuple[dict[str, dict[str, Any]], dict[str, np.ndarray]]:
+    """``prints`` in the form :func:`load` gives a saved fingerprint: (meta, summaries)."""
+    meta = {topic: {"count": p.count, "times": p.times.hexdigest(), "text": p.text.hexdigest(),
+                    "content": p.content.hexdigest(), "keys": sorted(p.keys)} for topic, p in prints.items()}
+    return meta, {topic: np.asarray(p.summary, dtype=np.float64).reshape(-1, 4) for topic, p in prints.items()}
+
+
+def compare_prints(meta: dict[str, dict[str, Any]], summaries: dict[str, np.ndarray],
+                   now_meta: dict[str, dict[str, Any]], now_summaries: dict[str, np.ndarray],
+                   rtol: float = 1e-9, new_topics: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
+    """Compare the fingerprints ``(now_meta, now_summaries)`` with a baseline ``(meta,
+    summaries)``, both in :func:`load`'s form: ``(differences, topics equal only within rtol)``.
 
     A difference is a topic missing or new (but for ``new_topics``: channels added since the
     baseline, which must then be in the bag), another count, time, text or a summary beyond
     ``rtol`` (relative to the largest magnitude of that statistic, so that sums near zero do
     not make it meaningless). Keys of the baseline's diagnostics must all still be present.
     """
-    meta, summaries = load(baseline)
-    now = fingerprint(bag, {topic: set(m["keys"]) for topic, m in meta.items()})
-    diffs: list[str] = [f"{t}: expected in the new bag, missing" for t in sorted(new_topics - set(now))]
+    diffs: list[str] = [f"{t}: expected in the new bag, missing" for t in sorted(new_topics - set(now_meta))]
     rounding: list[str] = []
-    for topic in sorted((set(meta) | set(now)) - new_topics):
-        if topic not in now or topic not in meta:
+    for topic in sorted((set(meta) | set(now_meta)) - new_topics):
+        if topic not in now_meta or topic not in meta:
             diffs.append(f"{topic}: only in the {'baseline' if topic in meta else 'new bag'}")
             continue
-        m, p = meta[topic], now[topic]
-        if p.count != m["count"]:
-            diffs.append(f"{topic}: {p.count} messages, baseline {m['count']}")
+        m, p = meta[topic], now_meta[topic]
+        if p["count"] != m["count"]:
+            diffs.append(f"{topic}: {p['count']} messages, baseline {m['count']}")
             continue
-        if p.times.hexdigest() != m["times"]:
+        if p["times"] != m["times"]:
             diffs.append(f"{topic}: log times or stamps differ")
-        missing = set(m["keys"]) - p.keys
+        missing = set(m["keys"]) - set(p["keys"])
         if missing:
             diffs.append(f"{topic}: diagnostic keys gone: {sorted(missing)}")
-        if p.text.hexdigest() != m["text"]:
+        if p["text"] != m["text"]:
             diffs.append(f"{topic}: string fields differ")
-        if p.content.hexdigest() == m["content"]:
+        if p["content"] == m["content"]:
             continue
-        a = np.asarray(p.summary, dtype=np.float64).reshape(-1, 4)
+        a = np.asarray(now_summaries[topic], dtype=np.float64).reshape(-1, 4)
         b = summaries[topic]
         scale = np.maximum(np.max(np.abs(b), axis=0), 1e-12)
-        err = np.abs(a - b) / scale
-        if a.shape != b.shape or not np.all(err <= rtol):
-            worst = int(np.argmax(np.max(err, axis=1))) if a.shape == b.shape else -1
+        err = np.abs(a - b) / scale if a.shape == b.shape else None
+        if err is None or not np.all(err <= rtol):
+            worst = int(np.argmax(np.max(err, axis=1))) if err is not None else -1
+            largest = float(np.max(err)) if err is not None else math.inf
             diffs.append(f"{topic}: numbers differ (first sampled message beyond {rtol:g}: "
-                         f"#{worst * SAMPLE_EVERY}, max relative {float(np.max(err)) if a.shape == b.shape else math.inf:.3g})")
+                         f"#{worst * SAMPLE_EVERY}, max relative {largest:.3g})")
         else:
             rounding.append(topic)
     return diffs, rounding
 
 
-if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("usage: bag_fingerprint.py BAG OUT.npz")
-    save(fingerprint(Path(sys.argv[1])), Path(sys.argv[2]))
+def compare(baseline: Path, bag: Path, rtol: float = 1e-9,
+            new_topics: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
+    """Compare a bag with a saved baseline (:func:`compare_prints`); the bag's diagnostics are
+    read for the baseline's keys only (keys added since are not behaviour of the baseline)."""
+    meta, summaries = load(baseline)
+    now_meta, now_summaries = as_baseline(fingerprint(bag, {topic: set(m["keys"]) for topic, m in meta.items()}))
+    return compare_prints(meta, summaries, now_meta, now_summaries, rtol, new_topics)
