@@ -100,7 +100,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.save:
         if args.b.suffix != ".npz":
             ap.error(f"--save writes a .npz file (got {args.b})")
-        save(_fingerprint(args.a), args.b)
+        prints = _fingerprint(args.a)
+        try:
+            save(prints, args.b)
+        except OSError as exc:
+            artveh_env.fail(f"{args.b}: {exc.strerror or exc}")
         print(f"fingerprint of {args.a}: {args.b}")
         return EXIT_SAME
     meta_a, sums_a = _prints(args.a)
