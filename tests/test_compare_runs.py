@@ -45,7 +45,7 @@ def test_a_saved_fingerprint_stands_for_its_run(runs: dict[str, Path]) -> None:
     assert run_cli("compare_runs.py", str(npz), str(runs["longer"]), timeout=120).returncode == 1
 
 
-@pytest.mark.parametrize("case", ["missing", "not_a_bag", "bad_npz", "bad_rtol", "save_not_npz"])
+@pytest.mark.parametrize("case", ["missing", "not_a_bag", "bad_npz", "bad_rtol", "save_not_npz", "save_unwritable"])
 def test_bad_input_is_one_line_exit_2(runs: dict[str, Path], tmp_path: Path, case: str) -> None:
     bad_npz = tmp_path / "x.npz"
     bad_npz.write_bytes(b"not a fingerprint")
@@ -53,7 +53,8 @@ def test_bad_input_is_one_line_exit_2(runs: dict[str, Path], tmp_path: Path, cas
             "not_a_bag": [str(tmp_path), str(runs["first"])],
             "bad_npz": [str(bad_npz), str(runs["first"])],
             "bad_rtol": [str(runs["first"]), str(runs["again"]), "--rtol", "-1"],
-            "save_not_npz": ["--save", str(runs["first"]), str(tmp_path / "out.txt")]}[case]
+            "save_not_npz": ["--save", str(runs["first"]), str(tmp_path / "out.txt")],
+            "save_unwritable": ["--save", str(runs["first"]), str(tmp_path / "no_such_dir" / "x.npz")]}[case]
     p = run_cli("compare_runs.py", *args, timeout=120)
     assert p.returncode == 2, p.stdout + p.stderr
     assert len(p.stderr.strip().splitlines()) == 1 and p.stderr.startswith("error: "), p.stderr
