@@ -11,6 +11,7 @@ Launching ROS processes (domain leases, the command ``ros2 run`` stands for) is
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 import sys
@@ -33,6 +34,14 @@ def fail(message: str, code: int = 2) -> None:
     """Print one line naming the problem and exit (no traceback)."""
     print(f"error: {message}", file=sys.stderr)
     raise SystemExit(code)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line (:func:`fail`, exit 2) instead of the usage
+    and the message."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        fail(message)
 
 
 def blas_kernel(cpuinfo: str, machine: str) -> str | None:

@@ -18,19 +18,12 @@ Exit codes: 0 the same behaviour; 1 they differ (each difference a line); 2 bad 
 bag or fingerprint, an incomplete bag: one line on stderr, no traceback).
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 from typing import Any
 
 EXIT_SAME, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
-
-
-class _OneLineParser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        print(f"error: {message}", file=sys.stderr)
-        raise SystemExit(EXIT_BAD_INPUT)
 
 
 def _fingerprint(path: Path) -> Any:
@@ -85,7 +78,8 @@ def _provenance_lines(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = _OneLineParser(prog="compare_runs.py", description="Whether two recorded runs are the same behaviour.")
+    ap = artveh_env.OneLineParser(prog="compare_runs.py",
+                                  description="Whether two recorded runs are the same behaviour.")
     ap.add_argument("a", type=Path, help="a run's bag directory, or a saved fingerprint (.npz)")
     ap.add_argument("b", type=Path, help="the other (with --save: the .npz to write)")
     ap.add_argument("--rtol", type=float, default=1e-9,

@@ -23,18 +23,11 @@ EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """Argument errors as one line and exit code 2 (argparse prints the usage too)."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        print(f"error: {message}", file=sys.stderr)
-        raise SystemExit(EXIT_BAD_INPUT)
-
-
 def main(argv: list[str] | None = None) -> int:
     from artveh_sim.arenas import FAMILIES
 
-    parser = _OneLineParser(prog="make_arenas.py", description="Generate navigation arenas as scenario files.")
+    parser = artveh_env.OneLineParser(prog="make_arenas.py",
+                                      description="Generate navigation arenas as scenario files.")
     parser.add_argument("family", metavar="FAMILY", help=f"one of: {', '.join(FAMILIES)}")
     parser.add_argument("n", metavar="N", help="number of arenas (>= 1)")
     parser.add_argument("--seed", metavar="S", default="0", help="seed of the first arena (>= 0, default 0)")
