@@ -19,8 +19,9 @@ unreachable rate, other endings (duration, or a run that raised: error), path le
 (the same hybrid-A* search on the full map, ``shortest_feasible_path``; median and p90),
 time to goal (median), planner update CPU time (thread time) p50/p99 of the updates that
 replanned outside escape searches, and the escape searches' p50/p99 (core engine only: the
-graph's planner does not publish its update time),
-and every failure with its seed and reason. ``--planner`` and ``--sensor`` override keys of
+graph's planner does not publish its update time), the backups along the trail (issue 14,
+``planner.back_up``: in all, and the runs that backed up; the path length counts the
+reverse travel), and every failure with its seed and reason. ``--planner`` and ``--sensor`` override keys of
 the arenas' ``planner`` and ``sensor`` sections (the range sensor's ``range`` [m] sets the
 planner's sensing range too), to measure what a setting changes on the same arenas. Wall
 times are measured on a loaded machine: the load average is printed with them. Figures, not
@@ -117,7 +118,7 @@ def _row(family: str, seed: int, ending: str, reason: str, **figures: Any) -> di
     row: dict[str, Any] = {"family": family, "seed": seed, "ending": ending, "reason": reason,
                            "goal_time_s": None, "path_m": None, "reference_m": None, "reference_status": "",
                            "ratio": None, "first_collision_s": None, "min_clearance_m": None, "replans": None,
-                           "update_s": [], "escape_s": [], "wall_s": None}
+                           "update_s": [], "escape_s": [], "backups": None, "wall_s": None}
     unknown = figures.keys() - row.keys()
     if unknown:
         raise KeyError(f"not a figure of a navigation row: {sorted(unknown)}")
@@ -162,6 +163,7 @@ def _run_arena(family: str, seed: int, fidelity: str, overrides: dict[str, dict[
                 ratio=(m["nav_path_length_m"] / ref) if (ref and ending == "success") else None,
                 first_collision_s=m.get("first_collision_s"), min_clearance_m=m.get("min_clearance_m"),
                 replans=m.get("replan_counts"), update_s=r["update_s"], escape_s=r["escape_s"],
+                backups=m.get("backups"),
                 wall_s=round(time.perf_counter() - t0, 1))
 
 
@@ -169,7 +171,7 @@ def _report(row: dict[str, Any]) -> dict[str, Any]:
     """Print a finished run's line (progress) and hand its row back."""
     ratio = row["ratio"] if row["ratio"] is None else round(row["ratio"], 3)
     print(f"  {row['family']:8s} seed {row['seed']:3d}: {row['ending']:11s} t_goal {row['goal_time_s']} ratio "
-          f"{ratio} escapes {len(row['escape_s'])} wall {row['wall_s']} s"
+          f"{ratio} escapes {len(row['escape_s'])} backups {row['backups']} wall {row['wall_s']} s"
           + (f"  ({row['reason'][:100]})" if row["ending"] != "success" else ""), flush=True)
     return row
 
@@ -257,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nload average at end: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}")
     hdr = (f"{'family':9s} {'n':>3s} {'success':>8s} {'collision':>9s} {'unreach':>8s} {'other':>6s} "
            f"{'ratio p50':>9s} {'p90':>6s} {'t_goal p50':>10s} {'upd p50 ms':>10s} {'p99 ms':>7s} "
-           f"{'esc p50 ms':>10s} {'p99 ms':>7s} {'escapes':>7s}  (CPU ms)")
+           f"{'esc p50 ms':>10s} {'p99 ms':>7s} {'escapes':>7s} {'backups (runs)':>14s}  (CPU ms)")
     print(hdr)
     for family in args.families:
         fr = [r for r in rows if r["family"] == family]
@@ -268,6 +270,7 @@ def main(argv: list[str] | None = None) -> int:
         tg = [r["goal_time_s"] for r in fr if r["ending"] == "success" and r["goal_time_s"] is not None]
         upd = [1e3 * w for r in fr for w in r["update_s"]]
         esc = [1e3 * w for r in fr for w in r["escape_s"]]
+        backed = [r["backups"] for r in fr if r["backups"]]
 
         def f(v: float | None, d: int = 2) -> str:
             return "-" if v is None else f"{v:.{d}f}"
@@ -275,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{cnt['unreachable'] / n:8.0%} {(cnt['duration'] + cnt['error']) / n:6.0%} {f(_pct(ratios, 50), 3):>9s} "
               f"{f(_pct(ratios, 90), 3):>6s} {f(statistics.median(tg) if tg else None, 1):>10s} "
               f"{f(_pct(upd, 50)):>10s} {f(_pct(upd, 99)):>7s} {f(_pct(esc, 50), 0):>10s} "
-              f"{f(_pct(esc, 99), 0):>7s} {len(esc):7d}")
+              f"{f(_pct(esc, 99), 0):>7s} {len(esc):7d} {f'{sum(backed)} ({len(backed)})':>14s}")
     fails = [r for r in rows if r["ending"] != "success"]
     print(f"\nfailures ({len(fails)}):" if fails else "\nno failures")
     for r in fails:

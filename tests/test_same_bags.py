@@ -35,6 +35,9 @@ DATA = Path(__file__).resolve().parent / "data"
 #: bag, and every channel of the baseline must still be bit-identical (issue 17: the frames
 #: the recorder derives from odometry and articulation).
 NEW_TOPICS = frozenset({"/tf", "/tf_static"})
+#: ... and per scenario: navigation under ``extended`` has the planner's drive requests (issue
+#: 14: ``planner.back_up``), every one of them empty when, as here, it never backs up.
+SCENARIO_NEW_TOPICS = {"paper_d_fig7a": frozenset({"/planner/drive"})}
 
 
 @pytest.mark.parametrize("scenario", ["paper_c_circle_switching", "paper_d_fig7a"])
@@ -44,7 +47,8 @@ def test_shipped_scenario_gives_the_baseline_bag(scenario: str, tmp_path: Path) 
                           fidelity="extended")
     run = run_scenario(file, tmp_path / "run")
     assert run.returncode == 0, run.stderr + run.stdout
-    diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out, new_topics=NEW_TOPICS)
+    diffs, rounding = compare(DATA / f"{scenario}.fingerprint.npz", run.out,
+                              new_topics=NEW_TOPICS | SCENARIO_NEW_TOPICS.get(scenario, frozenset()))
     assert not diffs, "\n".join(diffs)
     if rounding:
         print(f"{scenario}: equal within 1e-9 but not bit for bit on {rounding}")

@@ -15,6 +15,10 @@ advance), with exactly the inputs their nodes hand them:
   range limits are float32 (``sensor_msgs/LaserScan``), read by
   :func:`artveh_model.messages.scan_points_map`;
 * the MPC's speed is the odometry's, its slip the plant's ``/vehicle/slip``, gamma the joint state's;
+* with the planner's ``back_up``, a tick whose plan carries a drive request (a backup) is
+  answered by :meth:`artveh_mpc.controller.PathController.drive` and the plant drives at its
+  speed, as the MPC node and the plant node do with ``/planner/drive`` and the command's
+  ``drive`` joint;
 * the plant stops like the plant node: at the goal, at the tick whose planner status says
   ``unreachable``, and one tick after the MPC's ``stop_requested``; the final tick is answered
   too (the graph's bag holds those answers).
@@ -256,6 +260,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         ctrl = controller_from_config(cfg, params, ts, **over)
     error: tuple[float, float, float] | None = None
     stop_at: int | None = None
+    drive: tuple[float, float] | None = None  # the planner's drive request of this tick (a backup)
     t0, c0 = time.perf_counter(), time.process_time()
     while True:
         m = plant.measurement
@@ -283,6 +288,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
                                         len(planner.search_times) > searches))
             run.planner.append((ns, {"mode": res.mode, **res.status_values(), "source": "navigation", "rejected": 0},
                                 _WARN if res.mode == "unreachable" else _OK, res.mode))
+            drive = res.drive
             path = path_points(_path_msg(res.path))
             if path is not None:
                 tracker.set_path(path)
@@ -297,7 +303,8 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         t = ns / NS_PER_S
         if ctrl is not None:
             e_d, e_h, e_c = error if error is not None else (math.nan,) * 3
-            out = ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma)
+            out = (ctrl.drive(drive[0], drive[1], gamma) if drive is not None
+                   else ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma))
             u, mode = out.u, int(out.mode)
             r = out.result
             level = {0: _OK, 3: _ERROR}.get(int(out.level), _WARN)
@@ -322,7 +329,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
             estimator.command(ns, u)
         if plant.finished:
             break
-        plant.advance(u)
+        plant.advance(u, speed_override=out.drive_speed if ctrl is not None else None)
         if stop_at is not None and plant.stamp_ns >= stop_at:
             plant.stop("stop_requested")
     run.wall_s, run.cpu_s = time.perf_counter() - t0, time.process_time() - c0

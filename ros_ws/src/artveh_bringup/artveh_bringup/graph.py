@@ -62,7 +62,8 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
              NodeSpec("range_sensor", "artveh_sim", "range_sensor", dict(common))]
     follows = scenario.reference is not None or scenario.goal is not None
     if follows:
-        nodes.append(NodeSpec("planner", "artveh_planner", "planner", dict(common)))
+        nodes.append(NodeSpec("planner", "artveh_planner", "planner", dict(common),
+                              optional_outputs=("/planner/drive",) if scenario.planner_drives else ()))
         nodes.append(NodeSpec("converter", "artveh_planner", "converter",
                               {**common, "path_per_tick": scenario.goal is not None}))
     nodes.append(NodeSpec("mpc", "artveh_mpc", "mpc", dict(common)))

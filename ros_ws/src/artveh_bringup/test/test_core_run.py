@@ -124,7 +124,11 @@ def test_core_equals_graph(tmp_path: Path, base: str, changes: dict, extra: tupl
         inside = ({"range_sensor", "planner", "converter", "mpc", "plant"}
                   | ({"estimator"} if base == "circle_estimated" else set()))
         assert {k: set(v) for k, v in summary["processes"].items()} == {"recorder": {"recorder"}, "container": inside}
-    core = core_run_data(run_core(load_scenario(path)))
+    _assert_same(graph, core_run_data(run_core(load_scenario(path))))
+
+
+def _assert_same(graph, core) -> dict:
+    """Every series equal bit for bit, every metric but the measured ones; the graph's metrics."""
     for name in SERIES:
         g, c = getattr(graph, name), getattr(core, name)
         assert np.array_equal(g.stamp_ns, c.stamp_ns), name
@@ -133,3 +137,21 @@ def test_core_equals_graph(tmp_path: Path, base: str, changes: dict, extra: tupl
     gm, cm = compute_metrics(graph).to_dict(), compute_metrics(core).to_dict()
     differ = {k: (gm[k], cm[k]) for k in gm if k not in MEASURED | BOOKKEEPING and gm[k] != cm[k]}
     assert differ == {}
+    return gm
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+def test_core_equals_graph_through_a_backup(tmp_path: Path) -> None:
+    """A generated room whose door's end traps the forward-only vehicle (rooms seed 7): both
+    engines back up along the trail (the planner's /planner/drive, executed by the MPC node,
+    the plant driving at the command's drive speed) at the same ticks and reach the goal."""
+    from artveh_sim.arenas import make_arena
+
+    path = tmp_path / "rooms_7.yaml"
+    path.write_text(yaml.safe_dump(dict(make_arena("rooms", 7).scenario), sort_keys=False))
+    graph = load_run(_graph_run(path, tmp_path / "bag"))
+    gm = _assert_same(graph, core_run_data(run_core(load_scenario(path))))
+    assert gm["goal_reached"] is True and gm["collided"] is False
+    assert gm["backups"] >= 1 and float(np.min(graph.odom["v"])) == -0.5
+    assert graph.counts["/planner/drive"] == graph.counts["/vehicle/cmd_articulation"]

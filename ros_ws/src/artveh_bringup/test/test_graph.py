@@ -14,8 +14,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "artveh_sim" / "scenarios"
 OUT, FILE = Path("/tmp/out"), Path("/tmp/s.yaml")
 
 
-def _graph(name: str, realtime: bool = False) -> dict[str, NodeSpec]:
-    nodes = graph_for(load_scenario(SCENARIOS / f"{name}.yaml"), FILE, OUT, realtime)
+def _graph(name: str, realtime: bool = False, fidelity: str | None = None) -> dict[str, NodeSpec]:
+    scenario = load_scenario(SCENARIOS / f"{name}.yaml")
+    nodes = graph_for(scenario if fidelity is None else scenario.with_fidelity(fidelity), FILE, OUT, realtime)
     assert nodes[0].name == "recorder" and nodes[-1].name == "plant"  # recorder first, plant last
     return {n.name: n for n in nodes}
 
@@ -62,10 +63,16 @@ def test_required_publishers_and_recorded_outputs():
                                                 "/converter/error_state", "/planner/path"}
     outs = recorded_outputs(follow)
     # the bag layer's one topic table, node by node; the recorder's own status is not recorded
-    # (the optional sensor topics only where the graph expects them: none without sensors)
-    assert outs == [t for n in follow for t in published_by(n.name, recorded=True) if not t.startswith("/sensors/")]
+    # (the optional topics only where the graph expects them: no sensors, no drive requests
+    # when following a reference)
+    optional = ("/sensors/", "/planner/drive")
+    assert outs == [t for n in follow for t in published_by(n.name, recorded=True) if not t.startswith(optional)]
     assert "/recorder/status" not in outs and "/plant/start" not in outs
     assert {"/clock", "/scan", "/planner/status", "/mpc/diagnostics", "/world/markers"} <= set(outs)
+    # navigation: the planner's drive requests only with back_up (extended fidelity)
+    assert "/planner/drive" not in recorded_outputs(list(_graph("paper_d_fig7a").values()))
+    extended = list(_graph("paper_d_fig7a", fidelity="extended").values())
+    assert "/planner/drive" in recorded_outputs(extended)
 
 
 @pytest.fixture

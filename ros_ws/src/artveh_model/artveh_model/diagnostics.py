@@ -200,7 +200,7 @@ PLANT = StatusSchema("plant", "/plant/diagnostics", (
 PLANNER = StatusSchema("planner", "/planner/status", (
     _s("mode", "driving, avoiding, goal_reached or unreachable"),
     _f("distance_to_goal", "m", "distance of P1 to the goal"),
-    _s("behaviour", "the Bug behaviour: motion_to_goal, boundary_following, escaping or stopped"),
+    _s("behaviour", "the Bug behaviour: motion_to_goal, boundary_following, escaping, backing_up or stopped"),
     _b("replanned", "this tick made a new plan (else the last one is kept)"),
     _f("min_clearance", "m", "smallest footprint clearance of the published path"),
     _f("max_curvature", "1/m", "largest curvature of the published path"),
@@ -214,7 +214,7 @@ PLANNER = StatusSchema("planner", "/planner/status", (
     _f("travelled", "m", "distance travelled by P1 since the start"),
     _s("reason", "why the mode is what it is (free text)"),
     _s("plan_source", "what the published path came from: paper_d (Paper D steps 2-4), fan (our fallback fan), "
-       "follow (our boundary following) or escape (our hybrid-A* escape)"),
+       "follow (our boundary following), escape (our hybrid-A* escape) or backup (the trail, reversed)"),
     _i("replans", "plans made so far in this run"),
     _i("replans_paper_d", "plans so far that published the Paper D path (steps 2-4)"),
     _i("replans_fan", "plans so far that published a fallback-fan candidate (ours)"),
@@ -226,6 +226,7 @@ PLANNER = StatusSchema("planner", "/planner/status", (
     _i("escape_searches", "hybrid-A* escape searches made so far (present once one was)"),
     _f("search_time_ms", "ms", "wall time of the latest escape search (present once one was)", "{:.4f}",
        measured=True),
+    _i("backups", "backups along the trail started so far (present once one was)"),
     _s("source", "navigation (the Bug planner) or reference (the scenario's path)"),
     _i("rejected", "input messages rejected so far (NaN/inf, malformed, implausible, from the future)"),
     _s("last_rejection", "why the latest input was rejected (present once one was)"),

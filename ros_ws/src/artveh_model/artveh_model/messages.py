@@ -16,9 +16,14 @@ from numpy.typing import NDArray
 
 from .stamps import yaw_of
 
-__all__ = ["JOINT_NAME", "odom_state", "joint_articulation", "vector3", "path_points", "scan_points_map", "beam_points"]
+__all__ = ["DRIVE_JOINT", "JOINT_NAME", "NO_DRIVE", "odom_state", "joint_articulation", "drive_request",
+           "drive_speed", "vector3", "path_points", "scan_points_map", "beam_points"]
 
 JOINT_NAME = "articulation"
+#: The drive's joint in ``/planner/drive`` and ``/vehicle/cmd_articulation`` (velocity: speed [m/s]).
+DRIVE_JOINT = "drive"
+#: :func:`drive_request` of a message that names no joint: nothing is asked.
+NO_DRIVE: tuple[()] = ()
 # Tolerance of |q|^2 = 1 for an odometry orientation [-].
 _UNIT_TOL = 1e-6
 
@@ -54,6 +59,38 @@ def joint_articulation(js: Any) -> float | None:
     except (ValueError, IndexError, AttributeError, TypeError):
         return None
     return g if math.isfinite(g) else None
+
+
+def drive_request(js: Any) -> tuple[float, float] | tuple[()] | None:
+    """A ``/planner/drive`` JointState: (speed [m/s], articulation target [rad]) from the
+    velocity of ``drive`` and the position of ``articulation``; :data:`NO_DRIVE` when it names
+    no joint (the MPC follows the path); None when it names them incompletely, its position
+    and velocity arrays are not one per name (sensor_msgs/JointState's rule), or a value is
+    not finite."""
+    try:
+        names = list(js.name)
+        if not names:
+            return NO_DRIVE
+        if len(js.position) != len(names) or len(js.velocity) != len(names):
+            return None
+        speed = float(js.velocity[names.index(DRIVE_JOINT)])
+        target = float(js.position[names.index(JOINT_NAME)])
+    except (ValueError, IndexError, AttributeError, TypeError):
+        return None
+    return (speed, target) if math.isfinite(speed) and math.isfinite(target) else None
+
+
+def drive_speed(js: Any) -> float | None:
+    """The commanded speed of a ``/vehicle/cmd_articulation`` JointState [m/s] (the velocity of
+    its ``drive`` joint; NaN when it has one without a velocity), None when it names no drive."""
+    try:
+        idx = list(js.name).index(DRIVE_JOINT)
+    except (ValueError, AttributeError, TypeError):
+        return None
+    try:
+        return float(js.velocity[idx])
+    except (IndexError, TypeError, ValueError):
+        return math.nan
 
 
 def vector3(msg: Any) -> tuple[float, float, float] | None:

@@ -24,7 +24,9 @@ each is a physical argument, not a tuning:
   no point; this project's sensor never makes one, and a scan of mostly invalid beams says
   nothing of the space around: unknown, not free);
 * commands: ``|gamma_dot| <= VehicleParams.full_range_rate(Ts)`` (2 max_articulation / Ts,
-  the articulation's whole range in one period; every controller here saturates below it).
+  the articulation's whole range in one period; every controller here saturates below it);
+  a drive speed (a command's or the planner's drive request) at most ``limits.MAX_SPEED``, a
+  drive request's articulation within the articulation bound.
 
 Each ``check_*`` returns None for a plausible value, else a short reason.
 """
@@ -237,9 +239,18 @@ class Bounds:
                     f"{self.rate_reject:.6g} rad/s")
         return None
 
+    def check_drive(self, request: tuple[float, float] | tuple[()]) -> str | None:
+        """A drive request (speed [m/s], articulation target [rad]), or none (``()``)."""
+        if not request:
+            return None
+        speed, target = request
+        if abs(speed) > self.speed_max:
+            return f"drive speed {speed:.6g} m/s above {self.speed_max:.6g} m/s"
+        return self.check_articulation(target)
+
     def check(self, name: str, value: Any) -> str | None:
         """The check of a lockstep input by its name (``odom``, ``joint``, ``slip``,
-        ``error``, ``path``, ``scan``); other names pass."""
+        ``error``, ``path``, ``scan``, ``drive``); other names pass."""
         fn = _BY_NAME.get(name)
         return None if fn is None else fn(self, value)
 
@@ -251,4 +262,5 @@ _BY_NAME: dict[str, Callable[[Bounds, Any], str | None]] = {
     "error": Bounds.check_error_state,
     "path": Bounds.check_path,
     "scan": Bounds.check_scan,
+    "drive": Bounds.check_drive,
 }

@@ -134,3 +134,20 @@ def test_the_old_eviction_is_kept_for_stale_ticks() -> None:
         s.add("a", k, k)
     assert s.pending_stamps == [2, 3] and s.dropped == 2
     assert np.array_equal(np.array(s.pending_stamps), np.array([2, 3]))
+
+
+def test_drive_requests_are_read_and_bounded(circle: Bounds) -> None:
+    from artveh_model.messages import NO_DRIVE, drive_request, drive_speed
+
+    js = SimpleNamespace
+    assert drive_request(js(name=[], position=[], velocity=[])) == NO_DRIVE
+    asked = js(name=["articulation", "drive"], position=[0.2, 0.0], velocity=[0.0, -0.5])
+    assert drive_request(asked) == (-0.5, 0.2)
+    assert drive_request(js(name=["drive"], position=[0.0], velocity=[-0.5])) is None  # no articulation
+    assert drive_request(js(name=["articulation", "drive"], position=[0.2], velocity=[0.0, -0.5])) is None
+    assert drive_request(js(name=["articulation", "drive"], position=[0.2, 0.0], velocity=[0.0, math.inf])) is None
+    assert drive_speed(js(name=["articulation"], velocity=[0.1])) is None  # the scenario's speed
+    assert drive_speed(js(name=["articulation", "drive"], velocity=[0.1, -0.5])) == -0.5
+    assert math.isnan(drive_speed(js(name=["articulation", "drive"], velocity=[0.1])))
+    assert circle.check("drive", NO_DRIVE) is None and circle.check("drive", (-0.5, 0.2)) is None
+    assert circle.check("drive", (-1e300, 0.2)) is not None and circle.check("drive", (-0.5, 1.0)) is not None

@@ -263,6 +263,8 @@ BAD = [
     ("sensor_noise", _set("sensor.noise_std", -0.1), "sensor.noise_std"),
     ("bezier_points", _set("planner.bezier_points", 1), "planner.bezier_points"),
     ("lookahead", _set("planner.lookahead_steps", 1), "planner.lookahead_steps"),
+    ("trail_shorter_than_backup", _set("planner.trail_length", 4.0), "planner.trail_length"),
+    ("backup_speed", _set("planner.backup_speed", 0.0), "planner.backup_speed"),
     ("single_without_index", _set("controller", {"type": "single"}), "controller.index"),
     ("single_index_range_c", _set("controller", {"type": "single", "index": 13}), "controller.index"),
     ("single_index_range_b", _set("controller", {"type": "single", "table": "paper_b", "index": 4}), "controller.index"),

@@ -34,12 +34,13 @@ from .bank import ControllerBank, bank_specs
 from .errors import MpcConfigError
 from .fallback import FallbackChain, FallbackConfig, FallbackLevel
 from .feedback import CURVATURE_VARIABLES, model_state
-from .problem import MpcResult, MpcSettings, MpcWeights
+from .problem import MpcResult, MpcSettings, MpcWeights, failed_result
 from .selector import ModeSelector
 
 __all__ = [
     "ControlOutput",
     "FixedMode",
+    "PLANNER_DRIVE",
     "PathController",
     "OpenLoopController",
     "predict_path",
@@ -104,6 +105,8 @@ class ControlOutput:
         stop_requested: True at fallback level 3.
         switched: The mode changed at this tick.
         x_model: The MPC state [e_d, e_h, ec_hat, gamma] used (may be NaN when rejected).
+        drive_speed: The speed commanded with u [m/s] while the planner drives (a backup,
+            :meth:`PathController.drive`); None: the scenario's speed (the thesis' vehicle).
     """
 
     u: float
@@ -114,6 +117,11 @@ class ControlOutput:
     stop_requested: bool
     switched: bool
     x_model: NDArray[np.float64] = field(default_factory=lambda: np.full(4, math.nan))
+    drive_speed: float | None = None
+
+
+#: ``MpcResult.status`` of a tick the planner drove (no solve).
+PLANNER_DRIVE = "planner_drive"
 
 
 class PathController:
@@ -252,6 +260,29 @@ class PathController:
         self.fallback.reset()
         self.u_prev = 0.0
         self._mode = None
+
+    def drive(self, speed: float, target: float, gamma: float) -> ControlOutput:
+        """A tick the planner drives (``/planner/drive``: a backup along its trail): the rate
+        that brings the articulation to ``target`` by the next tick, saturated, at ``speed``.
+
+        No QP is solved; the controller is reset, so the first tick it follows the path again
+        starts as at the run's start (no stale plan or previous input). Mode 0 (no controller).
+
+        Args:
+            speed: Drive speed asked for [m/s] (negative: reversing).
+            target: Articulation to reach by the next tick [rad].
+            gamma: Measured articulation [rad] (non-finite: the command is 0).
+
+        Returns:
+            The command, with ``drive_speed`` set.
+        """
+        s = self.settings
+        self.reset()
+        u = saturate((target - gamma) / s.ts, gamma, s.ts, s.gamma_max, s.rate_max)
+        return ControlOutput(u=u, mode=0, level=FallbackLevel.NONE,
+                             result=failed_result(s, PLANNER_DRIVE, -1, 0, 0.0),
+                             u_plan=np.full(s.horizon, u), stop_requested=False, switched=False,
+                             drive_speed=float(speed))
 
     def step(
         self,

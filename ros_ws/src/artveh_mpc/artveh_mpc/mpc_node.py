@@ -16,6 +16,12 @@ Thin wrapper around :class:`artveh_mpc.controller.PathController` (and
   integrated with ``rk4_step`` from the odometry pose under the planned inputs, speed and
   slip held), all stamped ``t_k``: the command as early as the headerless mode allows, so
   the plant integrates while this node converts the slow messages.
+* With the planner's ``back_up`` (a navigation scenario), ``/planner/drive`` (k) joins the
+  set: a request naming ``articulation`` and ``drive`` (a backup along the planner's trail) is
+  answered without a solve (:meth:`PathController.drive`: the rate that reaches the requested
+  articulation by the next tick, mode 0, status ``planner_drive``), and the command carries
+  a second joint, ``drive``, whose velocity is the requested speed; a request naming no joint
+  (or a rejected one) leaves the MPC in charge at the scenario's speed.
 * ``open_loop``: on ``/vehicle/odom`` + ``/vehicle/joint_states`` (k) it commands the scenario's
   ``controller.articulation_rate`` schedule at ``t_k`` (mode 0), so the command path is the
   same topic and node in every run.
@@ -46,9 +52,17 @@ from std_msgs.msg import Int32
 
 from artveh_model.diagnostics import MPC
 from artveh_model.errors import ArtvehError
-from artveh_model.messages import JOINT_NAME, joint_articulation, odom_state, vector3
+from artveh_model.messages import (
+    DRIVE_JOINT,
+    JOINT_NAME,
+    NO_DRIVE,
+    drive_request,
+    joint_articulation,
+    odom_state,
+    vector3,
+)
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import set_stamp, stamp_to_ns
+from artveh_model.stamps import NS_PER_S, set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
 from artveh_ros.cdr import int32_cdr, joint_state_cdr
 from artveh_ros.conversions import diagnostic_array_cdr, path_cdr
@@ -82,6 +96,8 @@ class MpcNode(LockstepNode):
         self.ts = float(scenario.control_period)
         self.horizon = int(cfg.horizon)
         self.kind = kind or cfg.type
+        # The planner may drive (backups): its /planner/drive is an input of every tick.
+        self.drives = scenario.planner_drives and self.kind != "open_loop"
         self.ctrl: PathController | None = None
         self.open_loop: OpenLoopController | None = None
         if self.kind == "open_loop":
@@ -100,7 +116,7 @@ class MpcNode(LockstepNode):
                     raise ArtvehError("mode_override 'single' needs an index ('single:N') for this scenario")
                 over["index"] = idx
             self.ctrl = controller_from_config(cfg, self.params, self.ts, **over)
-            self.sync = StampSync({"error", "odom", "slip", "joint"})
+            self.sync = StampSync({"error", "odom", "slip", "joint"} | ({"drive"} if self.drives else set()))
         self.pub_mode = self.create_publisher(Int32, "mpc/mode", STATE_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "mpc/diagnostics", STATE_QOS)
         self.pub_path = self.create_publisher(Path, "mpc/predicted_path", STATE_QOS)
@@ -109,6 +125,8 @@ class MpcNode(LockstepNode):
         if self.ctrl is not None:
             inputs += [self.create_subscription(Vector3Stamped, "converter/error_state", self._on_error, STATE_QOS),
                        self.create_subscription(Vector3Stamped, "vehicle/slip", self._on_slip, STATE_QOS)]
+            if self.drives:
+                inputs.append(self.create_subscription(JointState, "planner/drive", self._on_drive, STATE_QOS))
         self.subscribe_when_connected(
             inputs, lambda: self.create_subscription(Odometry, "vehicle/odom", self._on_odom, STATE_QOS))
         self.answered_ns: int | None = None
@@ -133,6 +151,11 @@ class MpcNode(LockstepNode):
     def _on_error(self, msg: Vector3Stamped) -> None:
         self.add_input("error", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "error state with NaN/inf"))
 
+    def _on_drive(self, msg: JointState) -> None:
+        self.add_input("drive", stamp_to_ns(msg.header.stamp),
+                       self.checked(drive_request(msg), "drive request without a finite 'drive' velocity and "
+                                                        "'articulation' position"))
+
     def _on_slip(self, msg: Vector3Stamped) -> None:
         self.add_input("slip", stamp_to_ns(msg.header.stamp), self.checked(vector3(msg), "slip with NaN/inf"))
 
@@ -145,13 +168,17 @@ class MpcNode(LockstepNode):
 
     def _answer_mpc(self, ns: int, done: dict) -> None:
         assert self.ctrl is not None
-        t = ns * 1e-9
+        t = ns / NS_PER_S
         e_d, e_h, e_c = done["error"] if done["error"] is not _REJECTED else _NAN3
         beta, alpha, _ = done["slip"] if done["slip"] is not _REJECTED else _NAN3
         odom = done["odom"]
         v = odom[3] if odom is not _REJECTED else math.nan
         gamma = done["joint"] if done["joint"] is not _REJECTED else math.nan
-        out = self.ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma)
+        request = done.get("drive", NO_DRIVE)
+        if request is not _REJECTED and request != NO_DRIVE:
+            out = self.ctrl.drive(request[0], request[1], gamma)
+        else:
+            out = self.ctrl.step(t, e_d, e_h, e_c, v, beta, alpha, gamma)
         stamp = set_stamp(Time(), ns)
         if out.switched:
             self.get_logger().info(f"t={t:.1f} s: mode -> {out.mode}")
@@ -162,20 +189,21 @@ class MpcNode(LockstepNode):
         # before the plant can advance), the command, then what only the recorder and the
         # orchestrator read, slow for rclpy to convert: the plant integrates meanwhile.
         self.pub_mode.publish(int32_cdr(int(out.mode)))
-        self._command(ns, stamp, out.u)
+        self._command(ns, stamp, out.u, out.drive_speed)
         self.pub_diag.publish(self._diagnostics(stamp, out))
         if odom is not _REJECTED and math.isfinite(gamma):
             plan = np.array(out.u_plan, dtype=np.float64)
             plan[0] = out.u
             b = beta if math.isfinite(beta) else 0.0
             a = alpha if math.isfinite(alpha) else 0.0
-            pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), v, plan, self.params, self.ts,
+            speed = v if out.drive_speed is None else out.drive_speed
+            pts = predict_path(np.array([odom[0], odom[1], odom[2], gamma]), speed, plan, self.params, self.ts,
                                self.ctrl.settings.horizon, b, a)
             self.pub_path.publish(path_cdr(stamp, pts, yaw=pts[:, 2]))
 
     def _answer_open_loop(self, ns: int, done: dict) -> None:
         assert self.open_loop is not None
-        t = ns * 1e-9
+        t = ns / NS_PER_S
         u = self.open_loop.step(t)
         stamp = set_stamp(Time(), ns)
         self.pub_mode.publish(int32_cdr(0))
@@ -192,10 +220,13 @@ class MpcNode(LockstepNode):
                                self.params, self.ts, h)
             self.pub_path.publish(path_cdr(stamp, pts, yaw=pts[:, 2]))
 
-    def _command(self, ns: int, stamp: Time, u: float) -> None:
+    def _command(self, ns: int, stamp: Time, u: float, drive_speed: float | None = None) -> None:
         if not math.isfinite(u):  # cannot happen (the core saturates); never send it anyway
             u = 0.0
-        cmd = joint_state_cdr(stamp, (JOINT_NAME,), (), (float(u),))
+        if drive_speed is not None and math.isfinite(drive_speed):
+            cmd = joint_state_cdr(stamp, (JOINT_NAME, DRIVE_JOINT), (), (float(u), float(drive_speed)))
+        else:
+            cmd = joint_state_cdr(stamp, (JOINT_NAME,), (), (float(u),))
         self.answered_ns = ns
         self.cached_cmd = cmd
         self.pub_cmd.publish(cmd)

@@ -222,3 +222,63 @@ def test_mode_override_open_loop_needs_a_schedule_and_bad_overrides_fail(ros, tm
         assert node.ctrl is not None and node.ctrl.bank.indices == [11]
     finally:
         node.destroy_node()
+
+
+def write_navigation(tmp_path: FsPath, **planner) -> str:
+    data = {"name": "mpc_drive_test", "duration": 100.0, "speed": 1.0, "goal": {"x": 20.0, "y": 0.0},
+            "controller": {"type": "switching", "table": "paper_c"}, "planner": planner}
+    path = tmp_path / "navigation.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def test_the_planner_drive_request_is_executed_and_waited_for(ros, tmp_path, spin_until):
+    """Navigation with back_up (extended): /planner/drive is an input of every tick; a request
+    is answered without a solve (the rate to the requested articulation, the speed as the
+    command's drive joint), no request or a rejected one by the MPC at the scenario's speed."""
+    mpc = make_node(write_navigation(tmp_path))
+    h = Harness(mpc, spin_until)
+    pub_drive = h.node.create_publisher(JointState, "/planner/drive", QOS)
+
+    def drive(ns: int, names=(), position=(), velocity=()) -> None:
+        j = JointState()
+        set_stamp(j.header.stamp, ns)
+        j.name, j.position, j.velocity = list(names), list(position), list(velocity)
+        pub_drive.publish(j)
+
+    try:
+        h.wait_matched()
+        assert h.spin_until(lambda: pub_drive.get_subscription_count() >= 1)
+        ns = h.tick(0, v=1.0)
+        h.spin_until(lambda: False, timeout=0.5)
+        assert h.cmd_for(ns) == []  # the tick waits for the planner's request
+        drive(ns)  # no joint: the MPC follows the path
+        assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1 and h.diag_for(ns))
+        assert list(h.cmd_for(ns)[0].name) == ["articulation"] and h.diag_for(ns)[0]["status"] == "solved"
+        ns = h.tick(1, gamma=0.02, v=1.0)
+        drive(ns, ("articulation", "drive"), (0.1, 0.0), (0.0, -0.5))
+        assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1 and h.diag_for(ns))
+        cmd = h.cmd_for(ns)[0]
+        assert list(cmd.name) == ["articulation", "drive"]
+        assert cmd.velocity[0] == pytest.approx((0.1 - 0.02) / 0.2) and cmd.velocity[1] == -0.5
+        d = h.diag_for(ns)[0]
+        assert d["status"] == "planner_drive" and d["mode"] == "0" and d["fallback_level"] == "0"
+        ns = h.tick(2, v=-0.5)
+        drive(ns, ("articulation", "drive"), (0.1, 0.0), (0.0, math.nan))  # rejected
+        assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1 and h.diag_for(ns))
+        assert list(h.cmd_for(ns)[0].name) == ["articulation"] and h.diag_for(ns)[0]["status"] == "solved"
+        assert mpc.rejected == 1
+    finally:
+        h.close(mpc)
+
+
+def test_without_back_up_the_mpc_does_not_wait_for_the_planner(ros, tmp_path, spin_until):
+    mpc = make_node(write_navigation(tmp_path, back_up=False))
+    h = Harness(mpc, spin_until)
+    try:
+        h.wait_matched()
+        ns = h.tick(0, v=1.0)
+        assert h.spin_until(lambda: len(h.cmd_for(ns)) == 1)
+        assert h.node.count_subscribers("/planner/drive") == 0
+    finally:
+        h.close(mpc)

@@ -15,6 +15,10 @@ the planner be exercised in seconds. Each control tick (period ``ts``):
 4. the no-slip model is integrated with :func:`artveh_model.kinematics.rk4_step`
    (``substeps`` per tick, articulation clipped to its bound).
 
+A plan with a drive request (a backup, ``PlanResult.drive``) is driven as the MPC node does:
+at the requested speed, with the rate that brings the articulation to the requested one by the
+next tick (within ``rate_limit``).
+
 Collisions are judged against the *true* obstacles with shapely, for both bodies
 (:func:`artveh_model.footprint.body_polygons`).
 """
@@ -137,19 +141,23 @@ def run_closed_loop(params: VehicleParams, config: BugPlannerConfig, obstacles: 
         if res.mode in ("goal_reached", "unreachable"):
             outcome = res.mode
             break
-        # Pure pursuit on the published path.
+        v = speed
         tracker.set_path(res.path)
-        err = tracker.update(float(x[0]), float(x[1]), float(x[2]), float(x[3]))
-        target = tracker.point_at(err.s + lookahead)
-        dx, dy = target[0] - x[0], target[1] - x[1]
-        ld = max(math.hypot(dx, dy), 1e-3)
-        alpha = math.atan2(dy, dx) - x[2]
-        kappa = 2.0 * math.sin(alpha) / ld
-        g_des = steady_articulation(kappa, params)
-        gd = max(-rate_limit, min(rate_limit, gain * (g_des - x[3])))
+        if res.drive is not None:  # backing up: the planner drives
+            v = res.drive[0]
+            gd = max(-rate_limit, min(rate_limit, (res.drive[1] - x[3]) / ts))
+        else:  # pure pursuit on the published path
+            err = tracker.update(float(x[0]), float(x[1]), float(x[2]), float(x[3]))
+            target = tracker.point_at(err.s + lookahead)
+            dx, dy = target[0] - x[0], target[1] - x[1]
+            ld = max(math.hypot(dx, dy), 1e-3)
+            alpha = math.atan2(dy, dx) - x[2]
+            kappa = 2.0 * math.sin(alpha) / ld
+            g_des = steady_articulation(kappa, params)
+            gd = max(-rate_limit, min(rate_limit, gain * (g_des - x[3])))
         h = ts / substeps
         for _ in range(substeps):
-            x = rk4_step(x, [speed, gd], params, h)
+            x = rk4_step(x, [v, gd], params, h)
             x[3] = max(-params.max_articulation, min(params.max_articulation, x[3]))
     return ClosedLoopResult(outcome=outcome, time=k * ts, states=np.array(states), results=results,
                             collision_at=collision_at, min_true_clearance=min_clear, plan_times=times)

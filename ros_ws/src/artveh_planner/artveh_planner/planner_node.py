@@ -16,6 +16,11 @@ Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
   ``planner.update_period`` and returns its last plan in between, so a path is published
   for every tick (the converter waits for it). The articulation (joint_states) is part of
   the set because the footprint check needs the rear body.
+* With the planner's ``back_up`` (navigation), ``/planner/drive`` (sensor_msgs/JointState,
+  stamped ``t_k``, published first) for every tick: no joint (the MPC follows the path), or,
+  while backing up along the trail, ``articulation`` (position: the articulation to reach by
+  the next tick [rad]) and ``drive`` (velocity: the speed [m/s], negative), which the MPC
+  node executes (its lockstep waits for this message too).
 * A message for a stamp already answered (a re-sent tick) re-publishes the cached answer.
 * Inputs are checked at the subscriber (``artveh_ros.LockstepNode``): NaN/inf, values
   outside the scenario's physical bounds, a scan that is not the scenario sensor's (beam
@@ -40,10 +45,11 @@ from sensor_msgs.msg import JointState, LaserScan
 
 from artveh_model.diagnostics import PLANNER
 from artveh_model.errors import ArtvehError
-from artveh_model.messages import odom_state, scan_points_map
+from artveh_model.messages import DRIVE_JOINT, JOINT_NAME, odom_state, scan_points_map
 from artveh_model.scenario import load_scenario
-from artveh_model.stamps import set_stamp, stamp_to_ns
+from artveh_model.stamps import NS_PER_S, set_stamp, stamp_to_ns
 from artveh_model.sync import StampSync
+from artveh_ros.cdr import joint_state_cdr
 from artveh_ros.conversions import diagnostic_array_cdr, path_cdr
 from artveh_ros.node_runtime import LATCHED_QOS, STATE_QOS, LockstepNode, declare, run_node
 
@@ -64,12 +70,15 @@ class PlannerNode(LockstepNode):
         self.scenario = load_scenario(path)
         self.navigation = self.scenario.goal is not None
         self.answered_ns: int | None = None
-        self.cached: tuple[bytes | None, DiagnosticArray] | None = None
+        self.cached: tuple[bytes | None, DiagnosticArray, bytes | None] | None = None
         self.last_result = None  # the last PlanResult (held when a tick's state is rejected)
         self.pub_status = self.create_publisher(DiagnosticArray, "planner/status", STATE_QOS)
+        self.pub_drive = None
         if self.navigation:
             self.core = BugPlanner(*config_from_scenario(self.scenario))
             self.pub_path = self.create_publisher(Path, "planner/path", STATE_QOS)
+            self.pub_drive = (self.create_publisher(JointState, "planner/drive", STATE_QOS)
+                              if self.scenario.planner_drives else None)
             self.sync = StampSync({"odom", "joint", "scan"})
             inputs = [self.create_subscription(JointState, "vehicle/joint_states", self.on_joint_states, STATE_QOS),
                       self.create_subscription(LaserScan, "scan", self._on_scan, STATE_QOS)]
@@ -103,10 +112,8 @@ class PlannerNode(LockstepNode):
             return
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns and self.cached is not None:
-            plan, status = self.cached  # a re-sent tick: answer again
-            if plan is not None:
-                self.pub_path.publish(plan)
-            self.pub_status.publish(status)
+            plan, status, drive = self.cached  # a re-sent tick: answer again
+            self._publish(plan, status, drive)
             return
         if not self.navigation:
             bounds = self.bounds
@@ -121,6 +128,11 @@ class PlannerNode(LockstepNode):
     def _on_scan(self, msg: LaserScan) -> None:
         ns = stamp_to_ns(msg.header.stamp)
         if ns == self.answered_ns:
+            # Too late for its tick, but a bad one is still counted: the count of rejections
+            # must not depend on which of a tick's scans came first.
+            problem = self.bounds.check("scan", msg) if self.bounds is not None else None
+            if problem is not None:
+                self.reject(f"scan: {problem}")
             return
         self.add_input("scan", ns, msg)
 
@@ -129,7 +141,7 @@ class PlannerNode(LockstepNode):
         err = self.progress.update(x, y, theta, 0.0)
         status = self._status(stamp, "driving", {"distance_to_goal": err.remaining, "source": "reference"})
         self.answered_ns = ns
-        self.cached = (None, status)
+        self.cached = (None, status, None)
         self.pub_status.publish(status)
 
     def answer(self, ns: int, done: dict) -> None:
@@ -142,14 +154,34 @@ class PlannerNode(LockstepNode):
         pts = None
         if done["scan"] is not None:
             pts = scan_points_map(done["scan"], x, y, theta, max_range=self.core.config.sensing_range)
-        result = self.core.update(ns * 1e-9, (x, y, theta, gamma), v, pts, scan_missing=pts is None)
+        result = self.core.update(ns / NS_PER_S, (x, y, theta, gamma), v, pts, scan_missing=pts is None)
+        self._answer(ns, stamp, result, {**result.status_values(), "source": "navigation"})
+
+    def _answer(self, ns: int, stamp: Time, result, values: dict) -> None:
         plan = path_cdr(stamp, result.path)
-        self.pub_path.publish(plan)  # the converter waits for it; the status is read only by
-        # the recorder and the orchestrator
-        status = self._status(stamp, result.mode, {**result.status_values(), "source": "navigation"})
+        status = self._status(stamp, result.mode, values)
+        drive = self._drive(stamp, result.drive)
         self.answered_ns = ns
-        self.cached = (plan, status)
+        self.cached = (plan, status, drive)
         self.last_result = result
+        self._publish(plan, status, drive)
+
+    def _drive(self, stamp: Time, drive: tuple[float, float] | None) -> bytes | None:
+        """The tick's /planner/drive (None without ``back_up``)."""
+        if self.pub_drive is None:
+            return None
+        if drive is None:
+            return joint_state_cdr(stamp, ())
+        speed, target = drive
+        return joint_state_cdr(stamp, (JOINT_NAME, DRIVE_JOINT), (float(target), 0.0), (0.0, float(speed)))
+
+    def _publish(self, plan: bytes | None, status: bytes, drive: bytes | None) -> None:
+        # The MPC waits for the drive request, the converter for the path; the status is read
+        # only by the recorder and the orchestrator.
+        if drive is not None and self.pub_drive is not None:
+            self.pub_drive.publish(drive)
+        if plan is not None:
+            self.pub_path.publish(plan)
         self.pub_status.publish(status)
 
     def _hold(self, ns: int, stamp: Time) -> None:
@@ -158,13 +190,8 @@ class PlannerNode(LockstepNode):
         if last is None:
             self.get_logger().warn("no usable state and no plan yet: tick not answered", throttle_duration_sec=1.0)
             return
-        plan = path_cdr(stamp, last.path)
-        self.pub_path.publish(plan)
-        status = self._status(stamp, last.mode, {**last.status_values(), "replanned": False, "source": "navigation",
-                                                 "reason": "state rejected: holding the last plan"})
-        self.answered_ns = ns
-        self.cached = (plan, status)
-        self.pub_status.publish(status)
+        self._answer(ns, stamp, last, {**last.status_values(), "replanned": False, "source": "navigation",
+                                       "reason": "state rejected: holding the last plan"})
 
 
 def main(args: list[str] | None = None) -> None:

@@ -40,9 +40,10 @@ def run(obstacles, goal, start=(0.0, 0.0, 0.0, 0.0), duration=200.0, **cfg):
 def assert_published_paths_respect_curvature(res, limit: float) -> None:
     """Every published path: the planner's own check and an independent three-point check."""
     for r in res.results:
-        if r.plan_source == "escape":
-            # Integrated from the kinematics (|gamma| <= gmax, rate-limited): P1 may turn
-            # tighter than the steady full-lock circle while the articulation moves.
+        if r.plan_source in ("escape", "backup"):
+            # Integrated from the kinematics (|gamma| <= gmax, rate-limited), or driven (the
+            # trail, reversed): P1 may turn tighter than the steady full-lock circle while the
+            # articulation moves.
             continue
         assert r.curvature_ok and r.max_curvature <= limit * (1 + 1e-9)
         p = r.path
@@ -167,14 +168,26 @@ def test_u_trap_is_left_or_reported_unreachable() -> None:
     assert_published_paths_respect_curvature(res, params.max_curvature)
 
 
-@pytest.mark.xfail(reason="known limit: a 12 m wide square U; the vehicle (turning radius 2.24 m, "
-                          "cannot stop) meets an unseen inner corner 3 m ahead with too little room",
-                   strict=False)
-def test_narrow_square_u_trap_known_limit() -> None:
+@pytest.mark.xfail(reason="known limit without backups: a 12 m wide square U; the vehicle (turning radius "
+                          "2.24 m, forward only) meets an unseen inner corner 3 m ahead with too little room",
+                   strict=True)
+def test_narrow_square_u_trap_known_limit_without_backups() -> None:
     u = [LineString([(8, -6), (20, -6), (20, 6), (8, 6)])]
-    res = run(u, (30.0, 0.0), duration=300.0, safe_distance=1.0)
+    res = run(u, (30.0, 0.0), duration=300.0, safe_distance=1.0, back_up=False)
     assert res.outcome in ("goal_reached", "unreachable")
     assert_no_collision(res)
+
+
+def test_narrow_square_u_trap_is_left_by_backing_up() -> None:
+    """The same U with backups (extended): the vehicle reverses out of the corner it could
+    not turn in, then reaches the goal without touching."""
+    u = [LineString([(8, -6), (20, -6), (20, 6), (8, 6)])]
+    res = run(u, (30.0, 0.0), duration=300.0, safe_distance=1.0)
+    assert res.outcome == "goal_reached", (res.outcome, res.results[-1].reason)
+    assert_no_collision(res)
+    backing = [r for r in res.results if r.plan_source == "backup"]
+    assert backing and all(r.drive is not None and r.drive[0] < 0 for r in backing)
+    assert res.results[-1].backups >= 1
 
 
 def test_narrow_passage_is_passed() -> None:

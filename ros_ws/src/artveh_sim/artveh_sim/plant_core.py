@@ -156,7 +156,8 @@ class PlantSimulator:
 
         Args:
             gamma_dot: commanded articulation rate [rad/s]; must be finite.
-            speed_override: a speed to use instead of the schedule [m/s] (realtime stop).
+            speed_override: a speed to use instead of the schedule [m/s] (the realtime stop,
+                a command's drive speed); must be finite.
 
         Returns:
             The measurement at the new tick.
@@ -166,6 +167,8 @@ class PlantSimulator:
         """
         if not math.isfinite(gamma_dot):
             raise ValueError("the plant was given a non-finite articulation rate")
+        if speed_override is not None and not math.isfinite(speed_override):
+            raise ValueError("the plant was given a non-finite drive speed")
         speed = self._speed.at if speed_override is None else (lambda _t: speed_override)
         if self.sensors:
             self.state, self.gamma_dot, readings = self._integrate_sensed(self._limit_rate(gamma_dot), speed)

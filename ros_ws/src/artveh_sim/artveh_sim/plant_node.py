@@ -16,7 +16,10 @@ Commands: one without a finite ``articulation`` velocity, or beyond the physical
 2 max_articulation / control_period (``artveh_model.plausibility.Bounds.check_command``), is
 rejected (counted as ``rejected_commands``, never applied: in lockstep the tick waits for a
 plausible command); every applied one is clamped to the rate limit and the articulation to
-``max_articulation`` (``PlantSimulator``). A gate message stamped after the current tick is
+``max_articulation`` (``PlantSimulator``). A command that also names a ``drive`` joint (the
+MPC executing the planner's backup) is driven at that joint's velocity [m/s] for the period
+instead of the scenario's speed (one whose drive speed is not finite or above
+``limits.MAX_SPEED`` is rejected). A gate message stamped after the current tick is
 from the future and ignored, and so is a command stamped after the current tick (both
 counted as ``rejected_inputs``). When the MPC's diagnostics stamped t_k
 say ``stop_requested`` (its fallback ladder gave up), the plant stops the vehicle: the run
@@ -58,8 +61,9 @@ from visualization_msgs.msg import MarkerArray
 
 from artveh_model.diagnostics import MPC, PLANNER, PLANT
 from artveh_model.errors import ArtvehError
-from artveh_model.messages import JOINT_NAME
+from artveh_model.messages import JOINT_NAME, drive_speed
 from artveh_model.scenario import load_scenario
+from artveh_model.scenario.limits import MAX_SPEED
 from artveh_model.stamps import all_finite, set_stamp, stamp_to_ns, yaw_quaternion
 from artveh_ros.cdr import clock_cdr, joint_state_cdr, odometry_cdr, polygon_stamped_cdr, vector3_stamped_cdr
 from artveh_ros.conversions import diagnostic_array_cdr, relative_topic
@@ -148,9 +152,10 @@ class PlantNode(ArtvehNode):
         self._ready_since: float | None = None  # since when tick 0 could be published
         self._input_notice = WaitNotice(self.get_logger(), "tick 0 waits for a publisher of ")
         self.start_requested = bool(autostart)
-        self.latest_cmd: float | None = None
+        # (gamma_dot [rad/s], drive speed [m/s] or None: the scenario's speed)
+        self.latest_cmd: tuple[float, float | None] | None = None
         self.latest_cmd_wall = 0.0
-        self.cmd_for_tick: float | None = None  # lockstep: the command stamped for the current tick
+        self.cmd_for_tick: tuple[float, float | None] | None = None  # lockstep: the command of the current tick
         self.last_publish_wall = 0.0
         self.stopped = False
         self.pub_markers.publish(world_markers(self.scenario))
@@ -179,16 +184,20 @@ class PlantNode(ArtvehNode):
         if problem is not None:
             self.reject(problem)
             return
+        drive = drive_speed(msg)
+        if drive is not None and not (math.isfinite(drive) and abs(drive) <= MAX_SPEED):
+            self.reject(f"a command with a drive speed of {drive} m/s (finite, at most {MAX_SPEED} m/s)")
+            return
         ns = stamp_to_ns(msg.header.stamp)
         if self.started and ns > self.sim.stamp_ns:
             self._reject_input(f"a command stamped {ns * 1e-9:.3f} s, after the current tick (from the future)")
             return
-        self.latest_cmd, self.latest_cmd_wall = rate, time.monotonic()
+        self.latest_cmd, self.latest_cmd_wall = (rate, drive), time.monotonic()
         if self.realtime or not self.started or self.sim.finished:
             return
         if ns != self.sim.stamp_ns:
             return  # an answer to another tick (late duplicate)
-        self.cmd_for_tick = rate
+        self.cmd_for_tick = (rate, drive)
         self._advance_if_answered()
 
     def _on_gate(self, topic: str, ns: int | None) -> None:
@@ -248,8 +257,8 @@ class PlantNode(ArtvehNode):
         now = self.sim.stamp_ns
         if any(seen < now for seen in self.gate_seen_ns.values()):
             return
-        rate, self.cmd_for_tick = self.cmd_for_tick, None
-        self.sim.advance(rate)
+        (rate, drive), self.cmd_for_tick = self.cmd_for_tick, None
+        self.sim.advance(rate, speed_override=drive)
         self._publish_state()
         self._stop_if_requested()
 
@@ -285,7 +294,7 @@ class PlantNode(ArtvehNode):
         age = time.monotonic() - self.latest_cmd_wall
         if self.latest_cmd is not None and age <= self.hold_timeout:
             self.stopped = False
-            self.sim.advance(self.latest_cmd)
+            self.sim.advance(*self.latest_cmd)
         else:
             if not self.stopped:
                 self.get_logger().warn("no fresh command: stopping the vehicle")

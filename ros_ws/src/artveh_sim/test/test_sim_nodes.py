@@ -64,7 +64,9 @@ def _spin_until(ex, cond, timeout=10.0):
     return cond()
 
 
-def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_path):
+def _plant_and_sensor(ros, tmp_path):
+    """Plant (lockstep, min_subscribers 2, resend after 0.3 s) and range sensor on the test
+    scenario, a probe, and an executor spinning the three."""
     from artveh_sim.plant_node import PlantNode
     from artveh_sim.range_sensor_node import RangeSensorNode
 
@@ -79,6 +81,11 @@ def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_pat
     ex = SingleThreadedExecutor(context=ros)
     for n in (plant, sensor, probe.node):
         ex.add_node(n)
+    return plant, sensor, probe, ex
+
+
+def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_path):
+    plant, sensor, probe, ex = _plant_and_sensor(ros, tmp_path)
     try:
         assert _spin_until(ex, lambda: probe.odom and probe.scans)
         first = probe.odom[0]
@@ -104,6 +111,30 @@ def test_lockstep_advances_only_on_the_command_for_the_current_tick(ros, tmp_pat
         left = round((math.pi / 2 - scan.angle_min) / scan.angle_increment)
         assert scan.ranges[left] == pytest.approx(1.0, abs=1e-5)
         assert math.isinf(scan.ranges[round((-math.pi / 2 - scan.angle_min) / scan.angle_increment)])
+    finally:
+        ex.shutdown()
+        for n in (plant, sensor, probe.node):
+            n.destroy_node()
+
+
+def test_a_command_with_a_drive_joint_drives_at_its_speed(ros, tmp_path):
+    """The MPC executing a backup: the command's ``drive`` velocity replaces the scenario's speed
+    for the period; a non-finite drive speed rejects the whole command."""
+    plant, sensor, probe, ex = _plant_and_sensor(ros, tmp_path)
+    try:
+        assert _spin_until(ex, lambda: probe.odom)
+        stamp = probe.odom[0].header.stamp
+        bad = JointState(name=["articulation", "drive"], velocity=[0.0, math.nan])
+        bad.header.stamp = stamp
+        probe.cmd.publish(bad)
+        assert _spin_until(ex, lambda: plant.rejected == 1, timeout=3.0) and plant.sim.tick == 0
+        back = JointState(name=["articulation", "drive"], velocity=[0.0, -0.5])
+        back.header.stamp = stamp
+        probe.cmd.publish(back)
+        assert _spin_until(ex, lambda: any(o.header.stamp.nanosec == 200_000_000 for o in probe.odom))
+        moved = [o for o in probe.odom if o.header.stamp.nanosec == 200_000_000][0]
+        assert moved.pose.pose.position.x == pytest.approx(-0.1, abs=1e-9)  # -0.5 m/s for 0.2 s
+        assert moved.twist.twist.linear.x == pytest.approx(-0.5)
     finally:
         ex.shutdown()
         for n in (plant, sensor, probe.node):

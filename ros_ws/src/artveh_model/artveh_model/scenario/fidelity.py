@@ -120,6 +120,9 @@ SWITCHES: tuple[Switch, ...] = (
     Switch("planner", "escape_search", False, True,
            "not in the thesis; ours (issue 14) searches the sensed map with an articulated hybrid-A* when the "
            "Bug logic is trapped"),
+    Switch("planner", "back_up", False, True,
+           "the thesis' vehicle only drives forward at constant speed; ours (issue 14) reverses along the trail "
+           "it just drove when no plan is clear, then plans again with the wall that trapped it on the map"),
 )
 
 

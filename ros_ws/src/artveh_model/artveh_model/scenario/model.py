@@ -202,6 +202,12 @@ class Scenario(_Model):
         up = self.planner.update_period
         return self.control_period if up is None else up
 
+    @property
+    def planner_drives(self) -> bool:
+        """The planner may drive (backups, ``planner.back_up``, in navigation): it publishes
+        ``/planner/drive`` each tick and the MPC node waits for it."""
+        return self.goal is not None and bool(self.planner.back_up)
+
     def vehicle_params(self) -> VehicleParams:
         """The vehicle as :class:`VehicleParams`."""
         v = self.vehicle

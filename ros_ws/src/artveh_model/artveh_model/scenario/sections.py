@@ -489,6 +489,21 @@ class PlannerConfig(_Model):
         description="while escaping, P1 farther than this from the path searches again [m]")
     escape_blocked_updates: int = Field(5, ge=1, le=L.MAX_COUNT,
         description="consecutive plans without a clear candidate that count as trapped")
+    back_up: bool | None = Field(
+        None, description="our backup along the trail when no plan is clear (issue 14; the MPC node executes the "
+        "planner's /planner/drive); null: follow fidelity (thesis: false, extended: true)")
+    backup_distance: float = Field(5.0, gt=0, le=L.MAX_DISTANCE, description="travel of one backup [m]")
+    backup_speed: float = Field(0.5, gt=0, le=L.MAX_SPEED, description="speed while backing up [m/s]")
+    backup_limit: int = Field(10, ge=1, le=L.MAX_COUNT, description="most backups in a run")
+    trail_length: float = Field(20.0, gt=0, le=L.MAX_DISTANCE,
+        description="travel of the trail kept for backups [m] (at least backup_distance)")
+
+    @model_validator(mode="after")
+    def _trail_covers_backup(self) -> PlannerConfig:
+        if self.trail_length < self.backup_distance:
+            raise _KeyedError(("trail_length",), f"must be >= backup_distance ({self.backup_distance!r}), "
+                              f"got {self.trail_length!r}")
+        return self
 
 
 class ControllerConfig(_Model):

@@ -20,6 +20,7 @@ Modules (each imports only those above it):
   leave rule, loop detection).
 * :mod:`.smoothing`: Bezier smoothing (eq 9) and the checks of the published path.
 * :mod:`.escape`: the hybrid-A* escape when trapped (``escape_search``; behaviour ``escaping``).
+* :mod:`.backup`: the trail driven and the backup along it (``back_up``; behaviour ``backing_up``).
 * :mod:`.planner`: the facade :class:`BugPlanner` and its answer :class:`PlanResult`.
 
 Paper D, steps 1-4 (what is implemented, and how the text was read)
@@ -68,7 +69,7 @@ none within theta_min of the goal bearing turns the step by ``small_turn_angle``
 the nearest point; ``small_turn``), eq 9 smoothing as written (``smoothing: bezier``:
 windows of ``bezier_points`` waypoints, each one Bezier curve through its end points,
 :func:`.smoothing.smooth_eq9`), and none of the extensions below: ``fallback_fan``,
-``escape_circle``, ``arc_fallback``, ``boundary_following`` and ``escape_search`` are named
+``escape_circle``, ``arc_fallback``, ``boundary_following``, ``escape_search`` and ``back_up`` are named
 switches, each on under ``extended`` (the default). Every plan is counted by the source of
 the path it publishes (``PlanResult.replan_counts``, in ``/planner/status``).
 
@@ -116,6 +117,14 @@ Beyond the thesis
     candidate for ``escape_blocked_updates`` plans, boundary following that cannot continue,
     the follow loop closed), the planner searches a kinematically feasible path to the goal
     on the map it has sensed (``artveh_planner.search.plan_path``) and follows it.
+(5) *Backups* (``back_up``, :mod:`.backup`): a plan whose footprint is not clear (every
+    candidate comes closer than ``footprint_clearance`` to what is sensed) makes the planner
+    reverse along the trail it drove, ``backup_distance`` metres at ``backup_speed``: it asks
+    for the speed and, tick by tick, the articulation of the trail (``PlanResult.drive``, the
+    ``/planner/drive`` topic, executed by the MPC node), which retraces the path driven (the
+    no-slip kinematics driven backwards). Backed up (or when the way back is no longer clear,
+    or P1 has left it) it is trapped: an escape search from there, with what trapped it on
+    the map. At most ``backup_limit`` backups a run.
 (3) *Curvature limit.* Every smoothed path is checked against the articulation limit's
     curvature ``sin(gmax) / (l1 cos(gmax) + l2)`` (``VehicleParams.max_curvature``) with
     the analytic Bezier curvature of its samples (``path_spacing`` apart) before it is
@@ -125,10 +134,11 @@ Beyond the thesis
     near its ends, so this happens in turns at the limit). What was published is reported
     (``smoothing``, ``curvature_ok``, ``footprint_ok``).
 
-Known limit: the Paper D vehicle (turning radius 2.24 m, constant speed, no reverse)
-needs about 2.8 m to turn away from a wall first sensed straight ahead and the sensor
+Known limit without backups: the Paper D vehicle (turning radius 2.24 m, constant speed, no
+reverse) needs about 2.8 m to turn away from a wall first sensed straight ahead and the sensor
 reaches 3 m, so an unseen concave corner approached at an angle (a narrow square dead end)
-can leave no collision-free option; ``test_narrow_square_u_trap_known_limit`` records it.
+can leave no collision-free forward option; ``test_narrow_square_u_trap_known_limit_without_backups``
+records it, ``test_narrow_square_u_trap_is_left_by_backing_up`` the same U left by a backup.
 
 Replanning happens every ``update_period`` (T); between updates the last plan is returned
 (the node publishes it for every tick), unless new sensed points make it collide, which

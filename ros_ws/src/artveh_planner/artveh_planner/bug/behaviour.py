@@ -65,6 +65,7 @@ class BugState:
         escape_retry_at: ``travelled`` before which no new escape search is made [m].
         escape_searches: Escape searches made.
         blocked_updates: Consecutive plans without an admissible (clear) candidate.
+        backups: Backups along the trail started (the ``back_up`` switch; :mod:`.backup`).
     """
 
     travelled: float = 0.0
@@ -85,6 +86,7 @@ class BugState:
     escape_retry_at: float = -math.inf
     blocked_updates: int = 0
     escape_searches: int = 0
+    backups: int = 0
 
     @property
     def following(self) -> bool:

@@ -28,7 +28,8 @@ FIDELITIES = ("thesis", "extended")
 #: ``smoothing`` choices.
 SMOOTHINGS = ("bezier", "bspline")
 #: The boolean switches whose None follows ``fidelity``.
-SWITCHES = ("small_turn", "fallback_fan", "escape_circle", "arc_fallback", "boundary_following", "escape_search")
+SWITCHES = ("small_turn", "fallback_fan", "escape_circle", "arc_fallback", "boundary_following", "escape_search",
+            "back_up")
 
 _TWO_PI = 2.0 * math.pi
 # Shortest rate-derived curvature ramp [m] (a very fast articulation is not instantaneous).
@@ -152,6 +153,17 @@ class BugPlannerConfig:
             searches again from where it is [m].
         escape_blocked_updates: Consecutive plans without an admissible (clear) candidate
             that count as trapped [-] (a single blocked plan is usually answered by the fan).
+        back_up: Ours (issue 14, :mod:`.backup`): when a plan has no clear footprint, reverse
+            along the trail just driven, ``backup_distance`` metres at ``backup_speed``, then
+            plan (and search an escape) with what the map then holds. The planner asks for
+            the drive speed and the articulation per tick (``PlanResult.drive``; the
+            ``/planner/drive`` topic, which the MPC node executes). None: off under
+            ``thesis``, on under ``extended``.
+        backup_distance: Travel of one backup [m] (5 m: more than the 4.5 m diameter of the
+            full-lock turn, room to turn away from what trapped the vehicle).
+        backup_speed: Speed while backing up [m/s] (the drive request is its negative).
+        backup_limit: Most backups in a run [-] (then the Bug logic goes on as without them).
+        trail_length: Travel of the trail kept for backups [m] (at least ``backup_distance``).
     """
 
     goal_x: float
@@ -213,6 +225,11 @@ class BugPlannerConfig:
     escape_retry_distance: float = 2.0
     escape_deviation: float = 1.0
     escape_blocked_updates: int = 5
+    back_up: bool | None = None
+    backup_distance: float = 5.0
+    backup_speed: float = 0.5
+    backup_limit: int = 10
+    trail_length: float = 20.0
 
     def __post_init__(self) -> None:
         positive = ("goal_tolerance", "safe_distance", "safe_angle", "sensing_range", "update_period",
@@ -221,7 +238,7 @@ class BugPlannerConfig:
                     "follow_distance_default", "follow_lookahead", "follow_search_turn",
                     "loop_heading_tolerance", "min_planning_speed", "path_spacing", "check_spacing",
                     "map_resolution", "small_turn_angle", "escape_max_time", "escape_retry_distance",
-                    "escape_deviation")
+                    "escape_deviation", "backup_distance", "backup_speed", "trail_length")
         non_negative = ("footprint_clearance", "clearance_slack", "progress_eps", "score_heading_weight",
                         "score_progress_weight", "score_side_weight", "score_clearance_weight",
                         "loop_extra_travel", "stall_sensing_ranges", "map_query_margin")
@@ -245,8 +262,11 @@ class BugPlannerConfig:
             raise PlannerError("lookahead_steps and bezier_points must be >= 2")
         if int(self.fan_size) < 3:
             raise PlannerError(f"fan_size must be >= 3, got {self.fan_size!r}")
+        if self.trail_length < self.backup_distance:
+            raise PlannerError(f"trail_length ({self.trail_length!r}) must be >= backup_distance "
+                               f"({self.backup_distance!r})")
         for name in ("step3_max_repeats", "episode_clear_updates", "max_horizon_steps", "escape_max_expansions",
-                     "escape_blocked_updates"):
+                     "escape_blocked_updates", "backup_limit"):
             if int(getattr(self, name)) < 1:
                 raise PlannerError(f"{name} must be >= 1, got {getattr(self, name)!r}")
         for name in ("follow_distance", "stall_distance", "max_search_distance", "curvature_ramp"):
@@ -345,7 +365,7 @@ class Setup:
         follow_distance: Boundary-following distance, resolved [m].
         stall_distance: Travel without progress that counts as a loop, resolved [m].
         small_turn, fallback_fan, escape_circle, arc_fallback, boundary_following,
-        escape_search: The switches resolved against ``fidelity`` (see the config).
+        escape_search, back_up: The switches resolved against ``fidelity`` (see the config).
         smoothing: ``bezier`` or ``bspline``, resolved.
     """
 
@@ -362,6 +382,7 @@ class Setup:
     arc_fallback: bool = True
     boundary_following: bool = True
     escape_search: bool = True
+    back_up: bool = True
     smoothing: str = "bspline"
 
     @classmethod

@@ -20,7 +20,7 @@ from artveh_model.params import VehicleParams
 from ..errors import PlannerError
 from ..obstacle_map import ObstacleMap
 from ..search import SearchResult, SearchStatus
-from . import behaviour, escape, selection
+from . import backup, behaviour, escape, selection
 from .behaviour import BugState
 from .candidates import CandidateMaker, Candidates
 from .config import BugPlannerConfig, Setup
@@ -72,6 +72,10 @@ class PlanResult:
             (our hybrid-A* escape).
         escape_searches: Escape searches made so far (issue 14).
         search_time_ms: Wall time of the latest escape search [ms] (nan before one).
+        drive: While backing up (``back_up``): (speed [m/s], negative; the articulation to
+            reach by the next tick [rad]), what the planner asks the MPC node to drive
+            (``/planner/drive``); None: the MPC follows the path at the scenario's speed.
+        backups: Backups started so far (issue 14).
         replan_counts: Replans of the run so far (:data:`REPLAN_COUNTERS`): in all, per
             source, those of the Paper D path where step 3 / the small turn fired, and those
             whose smoothed path fell back to arcs.
@@ -98,6 +102,8 @@ class PlanResult:
     replan_counts: dict[str, int] = field(default_factory=dict)
     escape_searches: int = 0
     search_time_ms: float = math.nan
+    drive: tuple[float, float] | None = None
+    backups: int = 0
 
     def status_values(self) -> dict[str, Any]:
         """Key-value pairs for /planner/status (the mode itself is added by the node)."""
@@ -120,6 +126,7 @@ class PlanResult:
             **self.replan_counts,
             **({"escape_searches": self.escape_searches, "search_time_ms": self.search_time_ms}
                if self.escape_searches else {}),
+            **({"backups": self.backups} if self.backups else {}),
         }
 
 
@@ -155,6 +162,10 @@ class BugPlanner:
         self._escape: escape.EscapePath | None = None
         self.last_search: SearchResult | None = None
         self.search_times: list[float] = []
+        # Backups: the trail driven forward, the way back being driven, the last tick's time [s].
+        self.trail = backup.Trail(config.trail_length)
+        self._way_back: escape.EscapePath | None = None
+        self._last_t: float | None = None
 
     # ------------------------------------------------------------------ public
     @property
@@ -224,7 +235,10 @@ class BugPlanner:
             raise PlannerError(f"bad state/time/speed: {state!r}, {t!r}, {speed!r}")
         x, y, th, g = (float(v) for v in xs)
         cfg = self.config
-        if scan_missing and self._result is not None:
+        # The tick's period: how far the way back goes by the next tick.
+        dt = t - self._last_t if self._last_t is not None and t > self._last_t else cfg.update_period
+        self._last_t = t
+        if scan_missing and self._result is not None and self._way_back is None:
             return self._without_scan(x, y)
         if scan_missing:  # nothing planned yet: plan on the memory (empty), counted as blind
             self.missing_scans += 1
@@ -239,15 +253,34 @@ class BugPlanner:
         dgoal = float(math.hypot(cfg.goal_x - x, cfg.goal_y - y))
         behaviour.observe(self.state, self.setup, x, y, dgoal)
         if self.state.terminal is not None and self._result is not None:
+            self._way_back = None
             return self._restate(dgoal)
+        v = max(abs(float(speed)), cfg.min_planning_speed)
+        if self._way_back is not None:
+            backing = self._back_up(Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal), dt)
+            if backing is not None:
+                self._result = backing
+                return backing
+            self._last_plan_t = None  # backed up: plan from here now
+        else:
+            self.trail.add(x, y, th, g)
         due = self._last_plan_t is None or t - self._last_plan_t >= cfg.update_period - _TIME_EPS
         if not due and new_cells and self._plan_collides():
             due = True
         if not due and self._result is not None:
             return self._restate(dgoal)
         self._last_plan_t = t
-        v = max(abs(float(speed)), cfg.min_planning_speed)
-        result = self._plan(Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal))
+        tick = Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal)
+        result = self._plan(tick)
+        if (self.setup.back_up and not result.footprint_ok and self.state.terminal is None
+                and self.state.backups < cfg.backup_limit):
+            way = self.trail.take_back(cfg.backup_distance)
+            if way is not None:
+                self._way_back = way
+                self.state.backups += 1
+                started = self._back_up(tick, dt, f"backing up {way.s[-1]:.1f} m ({result.reason or 'no clear plan'})")
+                if started is not None:
+                    result = started
         self._result = result
         return result
 
@@ -279,7 +312,7 @@ class BugPlanner:
         st = self.state
         stopped = st.terminal is not None
         new = replace(r, mode=st.terminal if st.terminal is not None else r.mode,
-                      behaviour="stopped" if stopped else r.behaviour, distance_to_goal=dgoal,
+                      behaviour="stopped" if stopped else r.behaviour, distance_to_goal=dgoal, drive=None,
                       replanned=False, reason=st.reason if stopped else r.reason, travelled=st.travelled,
                       obstacle_points=len(self.map), hit_points=len(st.hit_points))
         self._result = new
@@ -393,9 +426,7 @@ class BugPlanner:
         assert esc is not None
         seg = esc.stretch(idx, max(tick.n_steps * tick.ds, cfg.sensing_range))
         path = np.ascontiguousarray(seg[:, :2])
-        ds = np.hypot(np.diff(path[:, 0]), np.diff(path[:, 1]))
-        dth = np.diff(np.unwrap(seg[:, 2]))
-        kap = np.where(ds > 1e-12, dth / np.where(ds > 1e-12, ds, 1.0), 0.0)
+        kap = _state_curvature(seg)
         step = max(1, int(round(cfg.check_spacing / max(cfg.path_spacing, 1e-9))))
         sel = np.arange(0, len(seg), step)
         if sel[-1] != len(seg) - 1:
@@ -415,7 +446,55 @@ class BugPlanner:
             obstacle_points=len(self.map), obstacles=self.map.cluster_count, hit_points=len(st.hit_points),
             travelled=st.travelled, reason=reason, waypoints=path[::step], plan_source="escape",
             replan_counts=dict(counts), escape_searches=st.escape_searches,
-            search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan)
+            search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan, backups=st.backups)
+
+    # ------------------------------------------------------------------ backups (issue 14)
+    def _back_up(self, tick: Tick, dt: float, reason: str = "") -> PlanResult | None:
+        """A tick of the backup: the way back from P1 and the drive request, or None once it
+        ends (its end reached, P1 off it, or its rest no longer clear), the planner then
+        being trapped (an escape search from here) with the trail ending where P1 is."""
+        st, cfg = self.state, self.config
+        way = self._way_back
+        assert way is not None
+        idx, dev = way.locate(tick.x, tick.y, max(4.0 * cfg.backup_speed * dt, 1.0))
+        travel = backup.travel_at(way, idx, tick.x, tick.y)
+        step = cfg.backup_speed * dt
+        # The rest of the way back, against what is sensed now (no state closer than P1 is now).
+        c = self.screen.path_clearance(way.rest_states(idx), tick.tree, tick.pts, tick.need)
+        c_min = float(np.min(c))
+        clear = c_min >= min(tick.need, float(c[0])) - cfg.clearance_slack
+        why = ""
+        if way.s[-1] - travel < 0.5 * step:
+            why = f"backed up {travel:.1f} m"
+        elif dev > cfg.escape_deviation:
+            why = f"backup ended {travel:.1f} m back: P1 {dev:.2f} m off the trail"
+        elif not clear:
+            why = f"backup ended {travel:.1f} m back: new points block the way back"
+        if why:
+            self._way_back = None
+            self.trail.drop_back(travel)
+            st.behaviour = behaviour.MOTION_TO_GOAL
+            st.episode, st.side, st.clear_count, st.blocked_updates = False, 0, 0, 0
+            st.trapped, st.escape_retry_at = why, -math.inf
+            return None
+        target = backup.articulation_target(way, travel, step)
+        seg = way.states[min(idx, len(way.states) - 2):]
+        path = np.ascontiguousarray(seg[:, :2])
+        kap = _state_curvature(seg)
+        self._plan_states = None
+        return PlanResult(
+            path=path, mode="avoiding", behaviour=backup.BACKING_UP, distance_to_goal=tick.dgoal,
+            replanned=bool(reason), min_clearance=c_min,
+            max_curvature=float(np.max(np.abs(kap))) if len(kap) else 0.0,
+            curvature_limit=self.setup.kappa_limit, curvature_ok=curvature_ok(kap, self.setup.kappa_limit),
+            footprint_ok=clear,
+            smoothing="trail", obstacle_points=len(self.map), obstacles=self.map.cluster_count,
+            hit_points=len(st.hit_points), travelled=st.travelled,
+            reason=reason or (self._result.reason if self._result is not None else "backing up"),
+            waypoints=path, plan_source="backup", replan_counts=dict(self.replan_counts),
+            escape_searches=st.escape_searches,
+            search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan,
+            drive=(-cfg.backup_speed, target), backups=st.backups)
 
     def _choose_following(self, tick: Tick, cands: Candidates, reason: str) -> tuple[Rollout, str, str]:
         """Boundary following: the follow rollout, or the fallback nearest its curvature."""
@@ -502,4 +581,14 @@ class BugPlanner:
             replan_counts=dict(counts),
             escape_searches=st.escape_searches,
             search_time_ms=1e3 * self.search_times[-1] if self.search_times else math.nan,
+            backups=st.backups,
         )
+
+
+def _state_curvature(states: NDArray[np.float64]) -> NDArray[np.float64]:
+    """P1's curvature between consecutive states [x1, y1, theta1, gamma] (heading change over
+    travel) [1/m]; a driven path (an escape's, the trail) may turn tighter than the steady
+    full-lock circle while the articulation moves."""
+    ds = np.hypot(np.diff(states[:, 0]), np.diff(states[:, 1]))
+    dth = np.diff(np.unwrap(states[:, 2]))
+    return np.where(ds > 1e-12, dth / np.where(ds > 1e-12, ds, 1.0), 0.0)

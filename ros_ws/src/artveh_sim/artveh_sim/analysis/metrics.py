@@ -144,6 +144,9 @@ class RunMetrics:
     # Replans of the run per source (/planner/status replans_*: paper_d, fan, follow, escape,
     # and those where step 3 / the small turn fired or the smoothing fell back to arcs).
     replan_counts: dict[str, int] | None = None
+    # Backups along the trail (/planner/status backups; 0 when the planner may back up and did
+    # not, None when it may not: planner.back_up off, or not navigating).
+    backups: int | None = None
     # --- estimation (the bag has the estimator's topics: analysis.estimation, after the first 10 s)
     est_beta_rms_rad: float | None = None
     est_alpha_rms_rad: float | None = None
@@ -503,6 +506,8 @@ def compute_metrics(run: RunData, twin: RunData | None = None) -> RunMetrics:
         m.straight_line_m = float(np.hypot(*(g - start)))
         m.path_ratio = m.nav_path_length_m / m.straight_line_m if m.straight_line_m > 0 else None
         m.planner_final_mode = _planner_mode_text(run)
+        if sc.planner_drives:
+            m.backups = _last_count(run, "backups") or 0
     m.replan_counts = _replan_counts(run)
     if run.counts.get("/estimator/slip"):
         _estimation_metrics(run, m)
@@ -523,15 +528,24 @@ def _estimation_metrics(run: RunData, m: RunMetrics) -> None:
     m.est_position_rms_m, m.est_position_std_max_m = e.position_rms_m, e.position_std_max_m
 
 
+def _last_count(run: RunData, key: str) -> int | None:
+    """The last value of a count of /planner/status (None: never present)."""
+    arr = run.planner_status.values.get(key)
+    if arr is None:
+        return None
+    a = np.asarray(arr, dtype=np.float64)
+    a = a[np.isfinite(a)]
+    return int(a[-1]) if a.size else None
+
+
 def _replan_counts(run: RunData) -> dict[str, int] | None:
     """The last value of every ``replans*`` key of /planner/status (None: no such key)."""
     out: dict[str, int] = {}
-    for key, arr in run.planner_status.values.items():
+    for key in run.planner_status.values:
         if key.startswith("replans"):
-            a = np.asarray(arr, dtype=np.float64)
-            a = a[np.isfinite(a)]
-            if a.size:
-                out[key] = int(a[-1])
+            n = _last_count(run, key)
+            if n is not None:
+                out[key] = n
     return out or None
 
 

@@ -46,7 +46,8 @@ class TopicSpec:
         recorded: Recorded by default (part of :data:`RECORDED`); the run's own control
             topics (``/plant/start``, ``/recorder/status``) are not.
         optional: Published only when the scenario asks for it (the plant's sensor topics:
-            ``sensors.<kind>.enabled``); a graph names the optional topics it expects
+            ``sensors.<kind>.enabled``; the planner's drive requests: ``planner.back_up`` in
+            navigation); a graph names the optional topics it expects
             (``artveh_bringup.graph.NodeSpec.optional_outputs``).
         derived: Not published over ROS: the recorder derives it from other topics and
             writes it into every bag, the live view serves it (``/tf``, ``/tf_static``:
@@ -79,6 +80,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/scan", "sensor_msgs/msg/LaserScan", False, "range_sensor"),
     TopicSpec("/planner/path", "nav_msgs/msg/Path", False, "planner", latched_when="reference mode"),
     TopicSpec("/planner/status", "diagnostic_msgs/msg/DiagnosticArray", False, "planner"),
+    # Navigation with the planner's back_up (issue 14): what the MPC node is asked to drive.
+    TopicSpec("/planner/drive", "sensor_msgs/msg/JointState", False, "planner", optional=True),
     TopicSpec("/converter/error_state", "geometry_msgs/msg/Vector3Stamped", False, "converter"),
     TopicSpec("/mpc/mode", "std_msgs/msg/Int32", False, "mpc"),
     TopicSpec("/mpc/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False, "mpc"),
