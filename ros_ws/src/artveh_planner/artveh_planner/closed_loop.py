@@ -17,7 +17,8 @@ the planner be exercised in seconds. Each control tick (period ``ts``):
 
 A plan with a drive request (a backup, ``PlanResult.drive``) is driven as the MPC node does:
 at the requested speed, with the rate that brings the articulation to the requested one by the
-next tick (within ``rate_limit``).
+next tick (within ``rate_limit``); the planner is given the speed of the last period, as the
+odometry gives it.
 
 Collisions are judged against the *true* obstacles with shapely, for both bodies
 (:func:`artveh_model.footprint.body_polygons`).
@@ -115,6 +116,7 @@ def run_closed_loop(params: VehicleParams, config: BugPlannerConfig, obstacles: 
     min_clear = math.inf
     n_ticks = int(round(duration / ts))
     k = 0
+    v = speed  # of the last period (what the odometry says)
     for k in range(n_ticks + 1):
         t = k * ts
         # Collision and clearance against the true world (both bodies).
@@ -133,7 +135,7 @@ def run_closed_loop(params: VehicleParams, config: BugPlannerConfig, obstacles: 
         ranges = sensor.scan(float(x[0]), float(x[1]), float(x[2]), rng)
         pts = beam_points(ranges, sensor.angle_min, sensor.angle_increment, float(x[0]), float(x[1]), float(x[2]))
         t0 = timer() if timer is not None else 0.0
-        res = planner.update(t, x, speed, pts)
+        res = planner.update(t, x, v, pts)
         if timer is not None:
             times.append(timer() - t0)
         states.append(x.copy())
