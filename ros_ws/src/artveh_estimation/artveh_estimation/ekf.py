@@ -363,12 +363,13 @@ class SlipEkf:
     # ------------------------------------------------------------------ hygiene
 
     def _hygiene(self, s: NDArray[np.float64], cov: NDArray[np.float64]) -> None:
-        """In place: slip within its limit, speed >= 0, covariance symmetric with its
-        variances between floor and cap (scaling a row and column keeps it PSD)."""
+        """In place: slip within its limit, covariance symmetric with its variances between
+        floor and cap (scaling a row and column keeps it PSD). The speed keeps its sign: the
+        vehicle reverses when the planner backs up (issue 14); a floor at 0 held the estimate
+        at 0 m/s while the vehicle reversed at 0.5 m/s."""
         lim = self.config.slip_limit
         s[B] = min(max(s[B], -lim), lim)
         s[A] = min(max(s[A], -lim), lim)
-        s[V] = max(s[V], 0.0)
         cov[:] = 0.5 * (cov + cov.T)
         d = np.diag(cov).copy()
         over = d > self._cap

@@ -173,3 +173,14 @@ def test_nothing_non_finite_comes_out():
 def test_bad_tuning_is_refused(bad):
     with pytest.raises(ModelError):
         EkfConfig(**bad)
+
+
+def test_a_reversing_vehicle_is_followed_with_its_sign():
+    """Forward at 1 m/s, then reversing at 0.5 m/s (a backup, issue 14): the speed estimate
+    takes the negative sign (no floor at 0) and the position stays within a few centimetres."""
+    speed = PiecewiseConstant((0.0, 20.0), (1.0, -0.5))
+    run = open_loop(ConstantSlip(0.0), ConstantSlip(0.0), 30.0, sensors(1.0), v=speed)
+    assert run.finite
+    late = run.t >= 22.0
+    assert np.max(np.abs(run.error[late, V])) < 0.1
+    assert np.max(np.hypot(run.error[late, X], run.error[late, Y])) < 0.05
