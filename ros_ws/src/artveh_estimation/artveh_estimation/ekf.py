@@ -47,7 +47,7 @@ from artveh_model.params import VehicleParams
 from artveh_model.stamps import NS_PER_S
 
 from .measurements import KINDS, Measurement, observe, residual
-from .process import N_STATE, A, B, V, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
+from .process import N_STATE, A, B, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
 
 __all__ = ["EkfConfig", "Estimate", "UpdateOutcome", "SlipEkf"]
 
