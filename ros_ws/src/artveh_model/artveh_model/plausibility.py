@@ -239,14 +239,21 @@ class Bounds:
                     f"{self.rate_reject:.6g} rad/s")
         return None
 
+    def check_drive_speed(self, speed: float) -> str | None:
+        """A drive speed [m/s] (a command's ``drive`` joint, a drive request's): finite, at most
+        ``speed_max`` either way."""
+        if not math.isfinite(speed):
+            return f"non-finite drive speed ({speed})"
+        if abs(speed) > self.speed_max:
+            return f"drive speed {speed:.6g} m/s beyond {self.speed_max:.6g} m/s"
+        return None
+
     def check_drive(self, request: tuple[float, float] | tuple[()]) -> str | None:
         """A drive request (speed [m/s], articulation target [rad]), or none (``()``)."""
         if not request:
             return None
         speed, target = request
-        if abs(speed) > self.speed_max:
-            return f"drive speed {speed:.6g} m/s above {self.speed_max:.6g} m/s"
-        return self.check_articulation(target)
+        return self.check_drive_speed(speed) or self.check_articulation(target)
 
     def check(self, name: str, value: Any) -> str | None:
         """The check of a lockstep input by its name (``odom``, ``joint``, ``slip``,

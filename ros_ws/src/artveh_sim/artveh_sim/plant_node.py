@@ -18,8 +18,8 @@ rejected (counted as ``rejected_commands``, never applied: in lockstep the tick 
 plausible command); every applied one is clamped to the rate limit and the articulation to
 ``max_articulation`` (``PlantSimulator``). A command that also names a ``drive`` joint (the
 MPC executing the planner's backup) is driven at that joint's velocity [m/s] for the period
-instead of the scenario's speed (one whose drive speed is not finite or above
-``limits.MAX_SPEED`` is rejected). A gate message stamped after the current tick is
+instead of the scenario's speed (one whose drive speed is not finite or beyond
+``limits.MAX_SPEED``, ``Bounds.check_drive_speed``, is rejected). A gate message stamped after the current tick is
 from the future and ignored, and so is a command stamped after the current tick (both
 counted as ``rejected_inputs``). When the MPC's diagnostics stamped t_k
 say ``stop_requested`` (its fallback ladder gave up), the plant stops the vehicle: the run
@@ -63,7 +63,6 @@ from artveh_model.diagnostics import MPC, PLANNER, PLANT
 from artveh_model.errors import ArtvehError
 from artveh_model.messages import JOINT_NAME, drive_speed
 from artveh_model.scenario import load_scenario
-from artveh_model.scenario.limits import MAX_SPEED
 from artveh_model.stamps import all_finite, set_stamp, stamp_to_ns, yaw_quaternion
 from artveh_ros.cdr import clock_cdr, joint_state_cdr, odometry_cdr, polygon_stamped_cdr, vector3_stamped_cdr
 from artveh_ros.conversions import diagnostic_array_cdr, relative_topic
@@ -185,9 +184,12 @@ class PlantNode(ArtvehNode):
             self.reject(problem)
             return
         drive = drive_speed(msg)
-        if drive is not None and not (math.isfinite(drive) and abs(drive) <= MAX_SPEED):
-            self.reject(f"a command with a drive speed of {drive} m/s (finite, at most {MAX_SPEED} m/s)")
-            return
+        if drive is not None:
+            bad = bounds.check_drive_speed(drive) if bounds is not None else (
+                None if all_finite([drive]) else f"non-finite drive speed ({drive})")
+            if bad is not None:
+                self.reject(f"a command with {bad}")
+                return
         ns = stamp_to_ns(msg.header.stamp)
         if self.started and ns > self.sim.stamp_ns:
             self._reject_input(f"a command stamped {ns * 1e-9:.3f} s, after the current tick (from the future)")
