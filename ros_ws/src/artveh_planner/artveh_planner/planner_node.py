@@ -29,7 +29,8 @@ Thin wrapper (lockstep protocol step 3 in ``docs/architecture.md``):
   (:meth:`BugPlanner.update` with ``scan_missing``: the obstacle memory is kept, the last
   plan held, and beyond the sensing range from the last valid scan the planner reports
   ``unreachable``); a tick whose odometry or articulation was rejected re-publishes the
-  last plan (restamped). ``+inf`` beams are "no return" by REP 117 and carry no point.
+  last plan (restamped; its drive request too, with ``back_up``). ``+inf`` beams are "no
+  return" by REP 117 and carry no point.
 
 Status (diagnostic_msgs/DiagnosticArray, one DiagnosticStatus named ``planner``): level OK
 (``driving``, ``avoiding``, ``goal_reached``), WARN (``unreachable``); message = mode;
