@@ -45,6 +45,24 @@ def test_a_saved_fingerprint_stands_for_its_run(runs: dict[str, Path]) -> None:
     assert run_cli("compare_runs.py", str(npz), str(runs["longer"]), timeout=120).returncode == 1
 
 
+def test_measured_times_of_a_navigation_run_are_not_behaviour(tmp_path: Path) -> None:
+    """A room with escape searches and a backup, made again composed (one process): the
+    searches' wall times differ, the behaviour does not (every key the diagnostics codec marks
+    ``measured`` is left out, the planner's ``search_time_ms`` included)."""
+    import yaml
+
+    from artveh_sim.arenas import make_arena
+
+    scenario = tmp_path / "rooms_7.yaml"
+    scenario.write_text(yaml.safe_dump(dict(make_arena("rooms", 7).scenario), sort_keys=False))
+    first = run_scenario(scenario, tmp_path / "first")
+    again = run_scenario(scenario, tmp_path / "again", "--compose")
+    assert first.returncode == 0 and again.returncode == 0, first.stderr + again.stderr
+    p = run_cli("compare_runs.py", str(first.out), str(again.out), timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "the same behaviour" in p.stdout
+
+
 @pytest.mark.parametrize("case", ["missing", "not_a_bag", "bad_npz", "bad_rtol", "save_not_npz", "save_unwritable"])
 def test_bad_input_is_one_line_exit_2(runs: dict[str, Path], tmp_path: Path, case: str) -> None:
     bad_npz = tmp_path / "x.npz"

@@ -41,8 +41,13 @@ from typing import Any
 
 import numpy as np
 
-#: Diagnostic keys whose values are measured wall or CPU times: not behaviour.
-MEASURED_KEYS = frozenset({"solve_time_ms", "solve_cpu_ms", "update_ms", "update_cpu_ms", "wall_time"})
+from artveh_model.diagnostics import SCHEMAS
+
+#: Diagnostic keys whose values are measured wall or CPU times, not behaviour: those the codec
+#: marks ``measured`` (the MPC's solve times, the planner's escape-search time, the estimator's
+#: CPU time), and three that bags of earlier versions carried.
+MEASURED_KEYS = frozenset({k.name for s in SCHEMAS.values() for k in s.keys if k.measured}
+                          | {"update_ms", "update_cpu_ms", "wall_time"})
 #: Every SAMPLE_EVERY-th message of a topic is summarised.
 SAMPLE_EVERY = 10
 
