@@ -256,8 +256,10 @@ class BugPlanner:
             self._way_back = None
             return self._restate(dgoal)
         v = max(abs(float(speed)), cfg.min_planning_speed)
+        tick: Tick | None = None  # made once per update (the backup's last tick plans with it too)
         if self._way_back is not None:
-            backing = self._back_up(Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal), dt)
+            tick = Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal)
+            backing = self._back_up(tick, dt)
             if backing is not None:
                 self._result = backing
                 return backing
@@ -270,7 +272,8 @@ class BugPlanner:
         if not due and self._result is not None:
             return self._restate(dgoal)
         self._last_plan_t = t
-        tick = Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal)
+        if tick is None:
+            tick = Tick.make(self.setup, self.screen, self.map, x, y, th, g, v, dgoal)
         result = self._plan(tick)
         if (self.setup.back_up and not result.footprint_ok and self.state.terminal is None
                 and self.state.backups < cfg.backup_limit):
