@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-executes in the project env
+
 """Benchmark of the Bug planner's update: time per call, p50 / p99 / max, with a 360-beam scan.
 
 Records the inputs of a ROS-free closed loop (planner + pure-pursuit tracker + no-slip
@@ -18,17 +20,12 @@ Target: p99 <= 2 ms outside escape searches.
 
 Without a scenario it uses the shipped ``u_trap.yaml`` and ``paper_d_fig9_a.yaml``.
 """
-from __future__ import annotations
-
 import argparse
 import gc
-import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ("artveh_model", "artveh_sim", "artveh_planner"):
-    sys.path.insert(0, str(ROOT / "ros_ws" / "src" / pkg))
 
 import numpy as np
 
@@ -103,7 +100,7 @@ def _calibration() -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="bench_planner.py", description="Benchmark of the Bug planner's update.")
     ap.add_argument("scenarios", nargs="*", help="navigation scenario files")
     ap.add_argument("--repeat", type=int, default=5, help="replays per scenario (best kept per call)")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds to record (default: scenario)")
