@@ -28,13 +28,14 @@ wraps them in an :class:`artveh_sim.analysis.run_data.RunData`, so that the metr
 of :func:`artveh_sim.analysis.metrics.compute_metrics`, computed by the same code. Not modelled
 (a valid run never sees them): inputs rejected at a subscriber, re-sent ticks, realtime mode.
 
-``estimation: estimated``: the estimator node's core (:class:`artveh_estimation.lockstep.EstimatorLoop`,
-the scenario's tuning) gets each tick's sensor readings as the plant node's messages
-(:func:`artveh_sim.sensor_messages.sensor_message`, parsed by the node's parsers), the
-previous tick's command and the clock, and answers the tick; the converter and the MPC then
-read its pose (theta through the quaternion), speed, articulation and slip, as the graph's
-remapped nodes do. With sensors and ``estimation: truth`` the controllers run on the truth and
-the estimator is not run (the graph records its topics; the core run has no columns for them).
+``estimation: estimated`` (or ``estimated_pose``): the estimator node's core
+(:class:`artveh_estimation.lockstep.EstimatorLoop`, the scenario's tuning) gets each tick's
+sensor readings as the plant node's messages (:func:`artveh_sim.sensor_messages.sensor_message`,
+parsed by the node's parsers), the previous tick's command and the clock, and answers the
+tick; the converter and the MPC then read its pose (theta through the quaternion), speed,
+articulation and (``estimated`` only) slip, as the graph's remapped nodes do. With sensors
+and ``estimation: truth`` the controllers run on the truth and the estimator is not run (the
+graph records its topics; the core run has no columns for them).
 """
 from __future__ import annotations
 
@@ -224,8 +225,9 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
     Raises:
         ValueError: a scenario with an MPC but neither reference nor goal (the graph cannot run it
             either).
-        RuntimeError: with ``estimation: estimated``, a tick the estimator cannot answer (a
-            reading its lockstep expects is missing: the graph would stall on it).
+        RuntimeError: on estimates (``estimation: estimated`` or ``estimated_pose``), a tick the
+            estimator cannot answer (a reading its lockstep expects is missing: the graph would
+            stall on it).
     """
     from artveh_mpc.controller import OpenLoopController, controller_from_config
     from artveh_planner.bug import BugPlanner, config_from_scenario
@@ -239,7 +241,8 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
     navigation = scenario.goal is not None
     follows = navigation or scenario.reference is not None
     plant = PlantSimulator(scenario)
-    estimator = _Estimator(scenario, plant) if getattr(scenario, "estimation", "truth") == "estimated" else None
+    estimator = _Estimator(scenario, plant) if scenario.reads_estimates else None
+    true_slip = not scenario.reads_estimated_slip
     sensor = _Sensor(scenario, seed) if navigation else None
     tracker = PathErrorTracker(params, TrackerConfig(window_behind=_WINDOW_BEHIND, window_ahead=_WINDOW_AHEAD,
                                                      curvature_baseline=_CURVATURE_BASELINE))
@@ -273,7 +276,9 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         true_pose, beta, alpha = (x, y, theta), m.beta, m.alpha  # the range sensor reads the truth
         if estimator is not None:  # what the remapped converter, planner and MPC read instead
             read, record = estimator.answer(ns, plant.readings)
-            x, y, theta, v, gamma, beta, alpha = read
+            x, y, theta, v, gamma = read[:5]
+            if not true_slip:
+                beta, alpha = read[5:]
             run.add("estimate", ns, *record)
         if planner is not None:
             # Only the planner reads the scan (in the graph it also gates the lockstep, which

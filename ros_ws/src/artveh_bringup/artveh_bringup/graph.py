@@ -74,13 +74,13 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
     sensed = _sensor_topics(scenario)
     if sensed:  # the estimator runs whenever there are sensors: every such run records its estimates
         nodes.insert(len(nodes) - 1, NodeSpec("estimator", "artveh_estimation", "estimator", dict(common)))
-        if getattr(scenario, "estimation", "truth") == "estimated":
+        if scenario.reads_estimates:
             # The planner, the converter and the MPC read the estimates (same message layouts
             # as the truth); the range sensor emulates the sensor from the true pose.
             for i, n in enumerate(nodes):
                 if n.name in ("planner", "converter", "mpc"):
                     remaps = dict(_ESTIMATED)
-                    if n.name != "mpc":  # only the MPC reads the slip
+                    if n.name != "mpc" or not scenario.reads_estimated_slip:  # only the MPC reads the slip
                         del remaps["vehicle/slip"]
                     nodes[i] = replace(n, remaps=remaps)
                     odom_consumers -= 1
@@ -93,7 +93,8 @@ def graph_for(scenario: Any, scenario_file: Path, out_dir: Path, realtime: bool,
     return nodes
 
 
-#: What the planner, the converter and the MPC read with ``estimation: estimated``.
+#: What the planner, the converter and the MPC read with ``estimation: estimated`` (with
+#: ``estimated_pose`` the MPC keeps the true ``vehicle/slip``).
 _ESTIMATED = {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states",
               "vehicle/slip": "estimator/slip"}
 _SENSOR_TOPICS = {"pose": "/sensors/pose", "articulation": "/sensors/articulation", "speed": "/sensors/speed",

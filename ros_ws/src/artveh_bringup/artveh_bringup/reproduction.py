@@ -291,7 +291,7 @@ def variant_scenarios(records: Mapping[str, RunRecord]) -> dict[str, dict]:
     Returns:
         ``<name>+<fidelity>`` (:func:`.report.fidelity.variant_name`) -> the scenario's data
         (``Scenario.with_fidelity``, renamed). Open-loop runs without a goal have no switch, and a
-        run on estimates (``estimation: estimated``) needs the graph's estimator: none for those.
+        run on estimates (``estimation`` other than ``truth``) needs the graph's estimator: none for those.
     """
     from .report.fidelity import is_variant, variant_name
 

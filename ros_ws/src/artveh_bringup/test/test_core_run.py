@@ -56,6 +56,21 @@ def test_a_run_on_estimates_feeds_the_controller_the_estimates() -> None:
     assert float(np.max(np.abs(radial[-25:]))) < 0.05
 
 
+def test_estimated_pose_gives_the_mpc_the_true_slip() -> None:
+    # Pose from the estimator, slip from the plant: the commands are neither the truth-fed
+    # run's (the pose differs) nor the estimated run's (the slip differs from the first tick:
+    # the estimate starts at its prior, the truth does not).
+    runs = {e: run_core(parse_scenario(shortened("circle_estimated", duration=10.0, estimation=e)))
+            for e in ("truth", "estimated", "estimated_pose")}
+    cmd = {e: np.array(r.columns["cmd"])[:, 1] for e, r in runs.items()}
+    assert not np.array_equal(cmd["estimated_pose"], cmd["truth"])
+    assert not np.array_equal(cmd["estimated_pose"], cmd["estimated"])
+    # both estimated runs record the estimator's outputs, from the same sensors while the
+    # commands agree: the first tick's estimate is the same
+    first = [runs[e].columns["estimate"][0] for e in ("estimated", "estimated_pose")]
+    assert first[0] == first[1]
+
+
 def test_deterministic_and_complete() -> None:
     sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
     a, b = run_core(sc), run_core(sc)
@@ -110,6 +125,7 @@ def _graph_run(scenario: Path, out: Path, *extra: str) -> Path:
     ("paper_d_fig7a", {"fidelity": "extended"}, ()),
     ("paper_d_fig7a", {"duration": 40.0}, ()),  # the thesis' Paper D steps (the file's fidelity)
     ("circle_estimated", {"duration": 30.0}, ()),  # the converter and the MPC on the estimator's outputs
+    ("circle_estimated", {"duration": 20.0, "estimation": "estimated_pose"}, ()),  # ... with the true slip
     # the lockstep's nodes in one container: the same nodes, so the same series
     ("paper_d_fig7a", {"fidelity": "extended"}, ("--compose",)),
     ("circle_estimated", {"duration": 30.0}, ("--compose",)),

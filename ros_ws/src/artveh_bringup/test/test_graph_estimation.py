@@ -39,6 +39,16 @@ def test_estimated_graph_remaps_planner_converter_and_mpc_to_the_estimates():
     assert required_publishers(nodes)["/estimator/odom"] == ["estimator"]
 
 
+def test_estimated_pose_graph_keeps_the_true_slip_for_the_mpc():
+    g, est = _graph("estimated_pose"), _graph("estimated")
+    pose_only = {"vehicle/odom": "estimator/odom", "vehicle/joint_states": "estimator/joint_states"}
+    for name in ("planner", "converter", "mpc"):
+        assert g[name].remaps == pose_only
+    # otherwise the graph of `estimated`: the same nodes, parameters and lockstep
+    assert list(g) == list(est) and all(g[n].params == est[n].params for n in g)
+    assert "/estimator/odom" not in g["plant"].params["lockstep_topics"]
+
+
 def test_truth_graph_with_sensors_records_the_estimator_and_waits_for_it():
     g = _graph("truth")
     assert "estimator" in g and not g["mpc"].remaps and not g["converter"].remaps

@@ -49,8 +49,10 @@ from artveh_model.stamps import NS_PER_S
 from .measurements import KINDS, Measurement, observe, residual
 from .process import N_STATE, A, B, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
 
-__all__ = ["EkfConfig", "Estimate", "UpdateOutcome", "SlipEkf"]
+__all__ = ["REAR_SLIP_MODELS", "EkfConfig", "Estimate", "UpdateOutcome", "SlipEkf"]
 
+#: Values of :attr:`EkfConfig.rear_slip`.
+REAR_SLIP_MODELS = ("random_walk", "coupled")
 # Longest time a re-sync's covariance increase is carried over [s] (module docstring).
 _MAX_RESYNC_GAP_S = 2.0
 
@@ -69,6 +71,10 @@ class EkfConfig:
             the articulation, e.g. Paper C's coupled alpha = asin(-l2/(l1+l2) sin gamma)).
         tau_beta: Front slip Gauss-Markov time constant [s]; None: random walk.
         tau_alpha: Rear slip time constant [s]; None: random walk.
+        rear_slip: ``random_walk`` (alpha a free random walk, or Gauss-Markov about 0) or
+            ``coupled`` (alpha a residual about Paper C's coupling to the articulation, decaying
+            toward it with ``tau_alpha``; :mod:`artveh_estimation.process`). With ``coupled``,
+            ``q_alpha`` is the residual's density: the coupling itself moves with gamma.
         gate_probability: Chi-square gate: innovations beyond this quantile are rejected.
         resync_after: Consecutive rejections of one sensor after which it is fused anyway
             (with the covariance raised, see the module docstring), >= 1.
@@ -87,6 +93,7 @@ class EkfConfig:
     q_alpha: float = 1e-3
     tau_beta: float | None = None
     tau_alpha: float | None = None
+    rear_slip: str = "random_walk"
     gate_probability: float = 0.9999
     resync_after: int = 3
     max_step: float = 0.1
@@ -104,6 +111,8 @@ class EkfConfig:
             v = getattr(self, name)
             if v is not None and not v > 0.0:
                 raise ModelError(f"{name} must be > 0 or None, got {v!r}")
+        if self.rear_slip not in REAR_SLIP_MODELS:
+            raise ModelError(f"rear_slip must be one of {', '.join(REAR_SLIP_MODELS)}, got {self.rear_slip!r}")
         if not 0.0 < self.gate_probability < 1.0:
             raise ModelError(f"gate_probability must be in (0, 1), got {self.gate_probability!r}")
         if self.resync_after < 1:
@@ -118,6 +127,11 @@ class EkfConfig:
             raise ModelError("every variance_floor must be below its variance_cap")
         if not 0.0 < self.slip_limit < math.pi / 2.0:
             raise ModelError(f"slip_limit must be in (0, pi/2), got {self.slip_limit!r}")
+
+    @property
+    def coupled_rear(self) -> bool:
+        """The rear slip is modelled about Paper C's coupling (``rear_slip: coupled``)."""
+        return self.rear_slip == "coupled"
 
     @property
     def process_noise(self) -> NDArray[np.float64]:
@@ -228,8 +242,10 @@ class SlipEkf:
         qd = np.diag(self._q * dt)
         for i in range(n):
             t0 = t0_ns / NS_PER_S + i * dt
-            s_end = predict_mean(s, gamma_dot, self.params, t0, dt, c.tau_beta, c.tau_alpha)
-            f = transition(s, s_end, gamma_dot, self.params, dt, c.tau_beta, c.tau_alpha)
+            s_end = predict_mean(s, gamma_dot, self.params, t0, dt, c.tau_beta, c.tau_alpha,
+                                 coupled_rear=c.coupled_rear)
+            f = transition(s, s_end, gamma_dot, self.params, dt, c.tau_beta, c.tau_alpha,
+                           coupled_rear=c.coupled_rear)
             s = s_end
             cov = f @ cov @ f.T + 0.5 * (f @ qd @ f.T + qd)
         return s, cov
@@ -339,7 +355,7 @@ class SlipEkf:
         if mean <= 0.0:
             return d
         c = self.config
-        jac_a = jacobian(self.state, gamma_dot, self.params, c.tau_beta, c.tau_alpha)
+        jac_a = jacobian(self.state, gamma_dot, self.params, c.tau_beta, c.tau_alpha, coupled_rear=c.coupled_rear)
         carry = np.eye(N_STATE) + jac_a * mean
         return carry @ d @ carry.T + var * (jac_a @ d @ jac_a.T)
 

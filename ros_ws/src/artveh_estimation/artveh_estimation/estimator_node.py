@@ -66,6 +66,7 @@ _TUNING = {
     "q_alpha": "rear slip random walk [rad^2/s]",
     "tau_beta": "front slip Gauss-Markov time constant [s]; <= 0: random walk",
     "tau_alpha": "rear slip Gauss-Markov time constant [s]; <= 0: random walk",
+    "rear_slip": "rear slip model: random_walk, or coupled (a residual about Paper C's coupling to gamma)",
     "gate_probability": "chi-square gate probability (innovations beyond are outliers)",
     "resync_after": "consecutive rejections of a sensor after which it is fused anyway",
     "max_step": "longest prediction step [s]",

@@ -100,6 +100,29 @@ def test_noisy_run_is_accurate_settles_and_is_consistent():
     assert 1.0 <= mean_nees <= 4.0
 
 
+def test_coupled_rear_model_converges_on_noise_free_data():
+    run = open_loop(ConstantSlip(0.06), CoupledRearSlip(), 60.0, sensors(0.0), config=EkfConfig(rear_slip="coupled"))
+    e = run.error
+    late = run.t >= 30.0
+    assert run.finite
+    assert np.max(np.abs(e[late, B])) < 2e-4 and np.max(np.abs(e[late, A])) < 2e-4
+
+
+def test_a_coupled_rear_slip_is_tracked_better_by_the_coupled_model():
+    """The weave moves gamma by +-0.3 rad, and Paper C's rear slip with it. A free random walk
+    needs its large q_alpha to follow that (with q_alpha = 1e-5 it loses both slips); the
+    coupled model, whose residual barely moves, does better on both with the small one."""
+    def rms(config: EkfConfig) -> tuple[float, float]:
+        run = open_loop(slip_steps(), CoupledRearSlip(), 150.0, sensors(1.0), config=config)
+        assert run.finite
+        return rms_after(run.t, run.error[:, B], 10.0), rms_after(run.t, run.error[:, A], 10.0)
+
+    free, free_small = rms(EkfConfig()), rms(EkfConfig(q_alpha=1e-5))
+    coupled_small = rms(EkfConfig(rear_slip="coupled", q_alpha=1e-5))
+    assert coupled_small[0] < free[0] and coupled_small[1] < free[1]
+    assert free_small[0] > free[0] and free_small[1] > free[1]
+
+
 @pytest.mark.parametrize("lost,states", [("pose", (X, Y, TH, B)), ("articulation", (3, A)),
                                          ("speed", (V,)), ("gyro", (TH,))])
 def test_a_lost_sensor_grows_the_covariance_which_recovers(lost, states):
@@ -169,7 +192,7 @@ def test_nothing_non_finite_comes_out():
 
 @pytest.mark.parametrize("bad", [dict(q_beta=-1.0), dict(gate_probability=1.0), dict(resync_after=0),
                                  dict(tau_beta=0.0), dict(initial_std=(1.0,) * 6), dict(slip_limit=2.0),
-                                 dict(variance_floor=(1e7,) * 7)])
+                                 dict(variance_floor=(1e7,) * 7), dict(rear_slip="fixed")])
 def test_bad_tuning_is_refused(bad):
     with pytest.raises(ModelError):
         EkfConfig(**bad)

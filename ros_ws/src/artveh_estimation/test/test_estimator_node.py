@@ -223,15 +223,16 @@ def test_tuning_comes_from_the_scenario_and_a_parameter_wins(ros, tmp_path, monk
     data = {"name": "estimator_tuning_test", "duration": 100.0, "speed": 1.0,
             "reference": {"type": "circle", "center": [0.0, 30.0], "radius": 30.0},
             "controller": {"type": "switching", "table": "paper_c"},
-            "estimator": {"q_beta": 4e-4, "tau_alpha": 5.0}}
+            "estimator": {"q_beta": 4e-4, "tau_alpha": 5.0, "rear_slip": "coupled"}}
     path = tmp_path / "tuned.yaml"
     path.write_text(yaml.safe_dump(data))
     monkeypatch.setattr(node_module, "load_scenario", lambda p: WithSensors(load_scenario(p), SENSORS))
     est = make(str(path), tau_alpha=8.0)
     try:
         ekf = est.loop.ekf.config
-        assert (ekf.q_beta, ekf.tau_alpha, ekf.q_alpha) == (4e-4, 8.0, EkfConfig().q_alpha)
+        assert (ekf.q_beta, ekf.tau_alpha, ekf.q_alpha, ekf.rear_slip) == (4e-4, 8.0, EkfConfig().q_alpha, "coupled")
         assert est.get_parameter("q_beta").value == 4e-4
+        assert est.get_parameter("rear_slip").value == "coupled"
     finally:
         est.destroy_node()
 
@@ -239,5 +240,7 @@ def test_tuning_comes_from_the_scenario_and_a_parameter_wins(ros, tmp_path, monk
 def test_bad_tuning_or_no_scenario_is_a_clean_error(ros, scenario_file):
     with pytest.raises(ArtvehError, match="gate_probability"):
         make(scenario_file, gate_probability=1.5)
+    with pytest.raises(ArtvehError, match="rear_slip must be one of random_walk, coupled"):
+        make(scenario_file, rear_slip="fixed")
     with pytest.raises(ArtvehError):
         EstimatorNode()

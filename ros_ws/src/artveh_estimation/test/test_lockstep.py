@@ -123,13 +123,15 @@ def test_tuning_from_the_scenario_then_the_overrides_over_the_defaults():
     assert config_from_scenario(_tuned({})) == defaults
     cfg = config_from_scenario(_tuned({"q_beta": 4e-4, "tau_alpha": 5.0}))
     assert (cfg.q_beta, cfg.tau_alpha, cfg.q_alpha) == (4e-4, 5.0, defaults.q_alpha)
+    assert defaults.rear_slip == "random_walk" and config_from_scenario(_tuned({"rear_slip": "coupled"})).coupled_rear
     assert config_from_scenario(_tuned({"q_beta": 4e-4}), q_beta=1e-5).q_beta == 1e-5  # a parameter wins
     # every key the scenario takes is a field of the filter's configuration
     assert set(EstimatorTuning.model_fields) <= set(EkfConfig.__dataclass_fields__)
 
 
 @pytest.mark.parametrize("bad", [{"q_beta": 0.0}, {"q_beta": -1e-4}, {"gate_probability": 1.0},
-                                 {"resync_after": 0}, {"q_gamma": 1e-4}, {"slip_limit": 2.0}])
+                                 {"resync_after": 0}, {"q_gamma": 1e-4}, {"slip_limit": 2.0},
+                                 {"rear_slip": "fixed"}])
 def test_bad_tuning_is_refused_by_the_scenario(bad):
     with pytest.raises(ScenarioError, match="estimator"):
         _tuned(bad)

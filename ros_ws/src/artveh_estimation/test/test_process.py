@@ -24,6 +24,7 @@ from artveh_estimation.process import (
 )
 from artveh_model.kinematics import derivative_slip, integrate_held_rate
 from artveh_model.params import VehicleParams
+from artveh_model.slip import coupled_rear_slip
 
 P = VehicleParams(front_length=0.6, rear_length=0.8, width=0.58, max_articulation=0.785)
 H = 1e-6  # central-difference step
@@ -52,6 +53,29 @@ def test_process_jacobian_matches_finite_differences(tau, gd):
         analytic = jacobian(s, gd, P, *tau)
         numeric = central(lambda z: derivative(z, gd, P, *tau), s)
         np.testing.assert_allclose(analytic, numeric, rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.parametrize("tau_alpha", [None, 6.0])
+@pytest.mark.parametrize("gd", [0.0, 0.23, -0.4])
+def test_coupled_rear_jacobian_matches_finite_differences(tau_alpha, gd):
+    for s in states(seed=2):
+        analytic = jacobian(s, gd, P, 4.0, tau_alpha, coupled_rear=True)
+        numeric = central(lambda z: derivative(z, gd, P, 4.0, tau_alpha, coupled_rear=True), s)
+        np.testing.assert_allclose(analytic, numeric, rtol=1e-6, atol=1e-8)
+
+
+def test_coupled_rear_slip_follows_the_articulation_and_its_residual_decays():
+    s = np.array([1.0, -2.0, 0.4, 0.3, 2.0, 0.05, 0.0])
+    s[A] = coupled_rear_slip(0.3, P) + 0.01  # 0.01 rad off the coupling
+    # a random walk residual: after 0.1 s at 0.2 rad/s the rear slip is the coupling at the
+    # new articulation, still 0.01 rad off it; the kinematics are the plant's step, unchanged
+    got = predict_mean(s, 0.2, P, 0.0, 0.1, coupled_rear=True)
+    assert got[3] == pytest.approx(0.32)
+    assert got[A] == pytest.approx(coupled_rear_slip(0.32, P) + 0.01, abs=1e-15)
+    np.testing.assert_array_equal(got[:5], predict_mean(s, 0.2, P, 0.0, 0.1)[:5])
+    # Gauss-Markov: the residual decays toward the coupling, exp(-dt / tau)
+    gm = predict_mean(s, 0.0, P, 0.0, 2.0, tau_alpha=4.0, coupled_rear=True)
+    assert gm[A] - coupled_rear_slip(0.3, P) == pytest.approx(0.01 * math.exp(-0.5))
 
 
 def test_yaw_rate_is_the_slip_kinematics_and_its_gradient_matches_finite_differences():
@@ -90,12 +114,15 @@ def test_mean_step_is_the_plants_step():
     assert at_limit[3] == pytest.approx(P.max_articulation)
 
 
-def test_transition_is_the_step_jacobian_to_third_order():
+@pytest.mark.parametrize("tau, coupled", [((None, None), False), ((3.0, 5.0), False), ((None, None), True),
+                                          ((3.0, 5.0), True)])
+def test_transition_is_the_step_jacobian_to_third_order(tau, coupled):
     s = np.array([3.0, 1.0, 0.7, 0.35, 2.5, 0.08, -0.05])
     errs = []
     for dt in (0.1, 0.05):
-        numeric = central(lambda z, dt=dt: predict_mean(z, 0.2, P, 0.0, dt), s)
-        f = transition(s, predict_mean(s, 0.2, P, 0.0, dt), 0.2, P, dt)
+        numeric = central(lambda z, dt=dt: predict_mean(z, 0.2, P, 0.0, dt, *tau, coupled_rear=coupled), s)
+        f = transition(s, predict_mean(s, 0.2, P, 0.0, dt, *tau, coupled_rear=coupled), 0.2, P, dt, *tau,
+                       coupled_rear=coupled)
         errs.append(np.max(np.abs(f - numeric)))
     # third order: halving dt divides the error by about 8 (A taken at one end of the step
     # only would leave an O(dt^2) error: a ratio of 4)

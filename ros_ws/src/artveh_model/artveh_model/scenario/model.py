@@ -41,7 +41,7 @@ from .sections import (
     TerrainSlipSpec,
     VehicleConfig,
 )
-from .sensing import Estimation, EstimatorTuning, SensorsConfig, check_sensors
+from .sensing import ESTIMATED_SOURCES, Estimation, EstimatorTuning, SensorsConfig, check_sensors
 
 
 class Scenario(_Model):
@@ -87,8 +87,9 @@ class Scenario(_Model):
     sensors: SensorsConfig = Field(
         default_factory=SensorsConfig,
         description="vehicle-state sensors (pose, articulation, speed, gyro); off by default")
-    estimation: Estimation = Field("truth", description="the converter and MPC read the plant's truth or the "
-                                   "estimator's estimates (truth | estimated)")
+    estimation: Estimation = Field("truth", description="the converter and MPC read the plant's truth, the "
+                                   "estimator's estimates, or its pose with the true slip "
+                                   "(truth | estimated | estimated_pose)")
     estimator: EstimatorTuning = Field(
         default_factory=EstimatorTuning,
         description="the estimator's EKF tuning (keys left out keep its defaults; its node's parameters win)")
@@ -207,6 +208,17 @@ class Scenario(_Model):
         """The planner may drive (backups, ``planner.back_up``, in navigation): it publishes
         ``/planner/drive`` each tick and the MPC node waits for it."""
         return self.goal is not None and bool(self.planner.back_up)
+
+    @property
+    def reads_estimates(self) -> bool:
+        """The planner, the converter and the MPC read the estimator's odometry and articulation
+        (``estimation: estimated`` or ``estimated_pose``)."""
+        return self.estimation in ESTIMATED_SOURCES
+
+    @property
+    def reads_estimated_slip(self) -> bool:
+        """The MPC reads the estimator's slip (``estimation: estimated``)."""
+        return self.estimation == "estimated"
 
     def vehicle_params(self) -> VehicleParams:
         """The vehicle as :class:`VehicleParams`."""

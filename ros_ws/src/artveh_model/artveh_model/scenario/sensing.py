@@ -10,9 +10,11 @@ scenario's ``seed`` plus it). The conversion to those dataclasses is
 (the model does not import the simulation; the suite is duck-typed on these fields).
 
 ``estimation``: ``truth`` (the converter and the MPC read the plant's true odometry,
-articulation and slip: every run before the estimator) or ``estimated`` (they read the
-estimator node's ``estimator/odom``, ``estimator/joint_states`` and ``estimator/slip``; needs
-the pose and speed sensors, without which the position and speed are not observable).
+articulation and slip: every run before the estimator), ``estimated`` (they read the
+estimator node's ``estimator/odom``, ``estimator/joint_states`` and ``estimator/slip``) or
+``estimated_pose`` (the estimator's odometry and articulation, the plant's true slip: what the
+estimated pose costs apart from what the estimated slip adds). Both estimated sources need
+the pose and speed sensors, without which the position and speed are not observable.
 
 ``estimator``: the estimator's tuning (``artveh_estimation.ekf.EkfConfig``'s fields that a
 user tunes); a key left out (null) keeps that dataclass's default, and the estimator node's
@@ -32,6 +34,7 @@ from . import limits as L
 from ._base import _KeyedError, _Model, _Seq
 
 __all__ = [
+    "ESTIMATED_SOURCES",
     "ESTIMATION_SOURCES",
     "EstimatorTuning",
     "SensorDropout",
@@ -44,7 +47,9 @@ __all__ = [
 ]
 
 #: Values of the scenario's ``estimation`` key.
-ESTIMATION_SOURCES = ("truth", "estimated")
+ESTIMATION_SOURCES = ("truth", "estimated", "estimated_pose")
+#: The sources under which the converter and the MPC read the estimator's odometry.
+ESTIMATED_SOURCES = ("estimated", "estimated_pose")
 #: Highest sensor rate [Hz] (a sample every 1 ms at most; the plant step bounds it further).
 MAX_SENSOR_RATE = 1000.0
 #: Largest noise std or bias of any sensor (m, rad, m/s or rad/s): far beyond any real sensor.
@@ -153,7 +158,8 @@ class SensorsConfig(_Model):
 
 def check_sensors(sensors: SensorsConfig, sim_step: float, estimation: str) -> None:
     """The scenario-level checks of the sensors: each enabled sensor's period a whole number
-    of ``sim_step`` [s]; ``estimation: estimated`` with the pose and speed sensors enabled.
+    of ``sim_step`` [s]; ``estimation: estimated`` (or ``estimated_pose``) with the pose and
+    speed sensors enabled.
 
     Raises:
         _KeyedError: keyed relative to the scenario (``sensors.gyro.rate``, ``estimation``).
@@ -166,15 +172,15 @@ def check_sensors(sensors: SensorsConfig, sim_step: float, estimation: str) -> N
             raise _KeyedError(("sensors", kind, "rate"),
                               f"1/rate = {period} ns must be a whole number of sim_step ({step_ns} ns), "
                               f"got rate {rate!r} Hz")
-    if estimation == "estimated":
+    if estimation in ESTIMATED_SOURCES:
         missing = [k for k in ("pose", "speed") if not getattr(sensors, k).enabled]
         if missing:
-            raise _KeyedError(("estimation",), f"'estimated' needs the {' and '.join(missing)} sensor(s) enabled "
+            raise _KeyedError(("estimation",), f"'{estimation}' needs the {' and '.join(missing)} sensor(s) enabled "
                                                "(sensors.<kind>.enabled: true)")
 
 
 #: The scenario's ``estimation`` key.
-Estimation = Literal["truth", "estimated"]
+Estimation = Literal["truth", "estimated", "estimated_pose"]
 
 #: Largest process-noise spectral density a tuning key accepts (SI units): far beyond any use.
 MAX_PROCESS_NOISE = 1e3
@@ -197,6 +203,9 @@ class EstimatorTuning(_Model):
                                    description="front slip Gauss-Markov time constant [s]; null: random walk")
     tau_alpha: float | None = Field(None, gt=0, le=L.MAX_DURATION,
                                     description="rear slip Gauss-Markov time constant [s]; null: random walk")
+    rear_slip: Literal["random_walk", "coupled"] | None = Field(
+        None, description="rear slip model: random_walk (free) or coupled (a residual about Paper C's coupling "
+        "to the articulation; q_alpha is then the residual's); null: random_walk")
     gate_probability: float | None = Field(None, gt=0, lt=1,
                                            description="chi-square gate quantile (innovations beyond are outliers)")
     resync_after: int | None = Field(None, ge=1, le=1000,
@@ -204,6 +213,6 @@ class EstimatorTuning(_Model):
     max_step: float | None = Field(None, gt=0, le=1, description="longest prediction step [s]")
     slip_limit: float | None = Field(None, gt=0, lt=1.5707963267948966, description="bound on |beta|, |alpha| [rad]")
 
-    def given(self) -> dict[str, float | int]:
+    def given(self) -> dict[str, float | int | str]:
         """The keys the scenario sets (the others keep the filter's defaults)."""
         return {k: v for k, v in self.model_dump().items() if v is not None}
