@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """bench_estimator.py [--duration S] [--repeat N] [--position-std M] [--closed-loop]
-                    [--pose-std-sweep M ...] [--json FILE]
+                    [--pose-std-sweep M ...] [--set KEY=VALUE ...] [--json FILE]
 
 Update-time benchmark of the slip EKF (artveh_estimation.ekf): records the sensor readings
 and commands of the ROS-free closed loop of the shipped ``circle_estimated`` (the Paper C
@@ -17,6 +17,11 @@ per measurement.
 of CPU per row): tracking with the truth, with the estimates and with no slip information,
 the estimation errors, settling after the slip steps, 2-sigma consistency, and each sensor
 dropped for 10 s mid-run (600-610 s).
+
+--set KEY=VALUE (repeatable) changes a dotted key of ``circle_estimated`` for every run, as a
+sweep's ``set`` does: ``--set estimator.rear_slip=coupled --set estimator.q_alpha=1e-5``, or
+the vehicle's ``--set slip.rear=0.0`` (the sensors stay the suite above; ``--position-std``
+sets the pose sensor's std). A key or value the scenario refuses is a one-line error, exit 2.
 
 --pose-std-sweep M [M ...] prints how the tracking on estimates depends on the pose sensor's
 position std (the same 1200 s run, the other sensors unchanged): RMS e_d with the estimated
@@ -39,7 +44,7 @@ from artveh_estimation.evaluation import nees, rms_after, settle_times, share_wi
 from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from artveh_estimation.measurements import Measurement, from_reading
 from artveh_estimation.process import A, B
-from artveh_model.scenario import load_scenario
+from artveh_model.scenario import parse_scenario
 from artveh_model.stamps import tick_stamp_ns
 from artveh_sim.sensors import SensorSuite, TrueState
 
@@ -63,8 +68,30 @@ class Recording(SensorSuite):
         return out
 
 
-def bench_updates(duration: float, repeat: int, position_std: float) -> dict:
-    sc = load_scenario(SCENARIO)
+def load(sets: list[str]):  # noqa: ANN201 - artveh_model.scenario.Scenario
+    """``circle_estimated`` with the ``--set KEY=VALUE`` items; raises ValueError (one line) on
+    a malformed item, a key the scenario refuses or a bad value."""
+    import yaml
+
+    from artveh_bringup.sweep_spec import SweepSpecError, cli_value, put_key
+    from artveh_model.errors import ScenarioError
+
+    data = yaml.safe_load(SCENARIO.read_text())
+    for item in sets:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
+        try:
+            put_key(data, key.strip(), cli_value(value))
+        except (yaml.YAMLError, SweepSpecError) as exc:
+            raise ValueError(f"--set {item!r}: {str(exc).splitlines()[0]}") from None
+    try:
+        return parse_scenario(data, str(SCENARIO))
+    except ScenarioError as exc:
+        raise ValueError(f"--set: {exc}") from None
+
+
+def bench_updates(duration: float, repeat: int, position_std: float, sc) -> dict:  # noqa: ANN001 - Scenario
     rec = Recording(reference_suite(position_std=position_std))
     run = simulate(sc, rec, pose="estimated", slip="estimated", duration=duration)
     period = tick_stamp_ns(1, sc.control_period)
@@ -131,8 +158,7 @@ def row(sc, name: str, pose: str, slip: str, suite: SensorSuite) -> dict:  # noq
     }
 
 
-def closed_loop_table(position_std: float) -> list[dict]:
-    sc = load_scenario(SCENARIO)
+def closed_loop_table(position_std: float, sc) -> list[dict]:  # noqa: ANN001 - Scenario
     rows = [row(sc, "truth", "truth", "truth", reference_suite(position_std=position_std)),
             row(sc, "estimated pose, true slip", "estimated", "truth", reference_suite(position_std=position_std)),
             row(sc, "estimated", "estimated", "estimated", reference_suite(position_std=position_std)),
@@ -144,9 +170,8 @@ def closed_loop_table(position_std: float) -> list[dict]:
     return rows
 
 
-def pose_std_sweep(stds: list[float]) -> dict:
+def pose_std_sweep(stds: list[float], sc) -> dict:  # noqa: ANN001 - Scenario
     """RMS e_d on estimates against the pose sensor's position std (1200 s Paper C runs)."""
-    sc = load_scenario(SCENARIO)
     truth = simulate(sc, reference_suite(), pose="truth", slip="truth").rms_ed
     rows = []
     for std in stds:
@@ -167,11 +192,20 @@ def main() -> None:
     ap.add_argument("--closed-loop", action="store_true", help="also print the acceptance table (1200 s runs)")
     ap.add_argument("--pose-std-sweep", type=float, nargs="+", metavar="M",
                     help="also print RMS e_d on estimates for each pose sensor position std [m] (1200 s runs)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
+                    help="a dotted key of circle_estimated for every run (repeatable), e.g. "
+                         "estimator.rear_slip=coupled or slip.rear=0.0")
     ap.add_argument("--json", type=Path, help="write the numbers to this file")
     a = ap.parse_args()
     if a.pose_std_sweep and min(a.pose_std_sweep) <= 0.0:
         ap.error("--pose-std-sweep: every std must be > 0 m")
-    res: dict = {"updates": bench_updates(a.duration, a.repeat, a.position_std)}
+    try:
+        sc = load(a.sets)
+    except ValueError as exc:
+        ap.error(str(exc))
+    if a.sets:
+        print(f"circle_estimated with {', '.join(a.sets)}")
+    res: dict = {"updates": bench_updates(a.duration, a.repeat, a.position_std, sc), "set": a.sets}
     print(f"EKF work per measurement (prediction to its stamp + update), best of {a.repeat}, "
           f"{a.duration:.0f} s of the Paper C closed loop:")
     print(f"{'sensor':<14}{'count':>7}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'cpu p50':>9}{'cpu p99':>9}")
@@ -185,7 +219,7 @@ def main() -> None:
     verdict = "met" if res["updates"]["all"]["p99_ms"] <= 0.5 else "MISSED"
     print(f"target p99 <= 0.5 ms per measurement: {verdict}")
     if a.closed_loop:
-        rows = closed_loop_table(a.position_std)
+        rows = closed_loop_table(a.position_std, sc)
         res["closed_loop"] = rows
         print(f"\nPaper C circle, 1200 s, pose sensor std {a.position_std} m (RMS after the first 10 s; settling "
               "= |beta error| <= band for 2 s):")
@@ -201,7 +235,7 @@ def main() -> None:
         print(f"RMS e_d, estimated slip / true slip (both on the estimated pose): {ratio:.2f}x; "
               f"estimated / all-truth: {base['estimated'] / base['truth']:.1f}x")
     if a.pose_std_sweep:
-        sweep = pose_std_sweep(a.pose_std_sweep)
+        sweep = pose_std_sweep(a.pose_std_sweep, sc)
         res["pose_std_sweep"] = sweep
         print(f"\nPaper C circle, 1200 s, estimated pose and slip against the pose sensor's position std "
               f"(truth-fed RMS e_d {sweep['truth_rms_ed_m']:.4f} m; target <= 1.5x):")

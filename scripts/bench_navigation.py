@@ -182,6 +182,7 @@ def _overrides(ap: argparse.ArgumentParser, items: dict[str, list[str]], family:
     keys, validated on one arena (a bad key or value is a one-line usage error before any run)."""
     import yaml
 
+    from artveh_bringup.sweep_spec import cli_value
     from artveh_model.errors import ScenarioError
     from artveh_model.scenario import parse_scenario
 
@@ -193,7 +194,7 @@ def _overrides(ap: argparse.ArgumentParser, items: dict[str, list[str]], family:
             if not sep or not key.strip():
                 ap.error(f"--{section} {item!r}: expected KEY=VALUE")
             try:
-                keys[key.strip()] = yaml.safe_load(value)
+                keys[key.strip()] = cli_value(value)
             except yaml.YAMLError as exc:
                 ap.error(f"--{section} {item!r}: the value is not YAML ({str(exc).splitlines()[0]})")
     if any(out.values()):

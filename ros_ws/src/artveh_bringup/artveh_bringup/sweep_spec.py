@@ -40,7 +40,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["Point", "SweepSpec", "SweepSpecError", "expand", "load_spec", "scenario_data", "succeeded"]
+__all__ = ["Point", "SweepSpec", "SweepSpecError", "cli_value", "expand", "load_spec", "put_key", "scenario_data",
+           "succeeded"]
 
 
 class SweepSpecError(ValueError):
@@ -224,7 +225,29 @@ def expand(spec: SweepSpec) -> list[Point]:
     return pts
 
 
-def _put(data: dict[str, Any], key: str, value: Any) -> None:
+def cli_value(text: str) -> Any:
+    """A ``KEY=VALUE`` value from a command line, as YAML, except that a number YAML 1.1 reads
+    as a string (``1e-5``: no dot in the mantissa) is the number.
+
+    Raises:
+        yaml.YAMLError: the text is not YAML.
+    """
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    return value
+
+
+def put_key(data: dict[str, Any], key: str, value: Any) -> None:
+    """Set the dotted scenario ``key`` (``estimator.q_alpha``) in ``data``, in place; a mapping
+    value merges into a mapping already there.
+
+    Raises:
+        SweepSpecError: a parent of the key is not a mapping in ``data``.
+    """
     *parents, last = key.split(".")
     node = data
     for p in parents:
@@ -246,10 +269,10 @@ def scenario_data(base: dict[str, Any], spec: SweepSpec, point: Point) -> dict[s
         base = make_arena(str(point.values[arena]), int(point.seed or 0)).scenario
     data = copy.deepcopy(base)
     for key, value in spec.set.items():
-        _put(data, key, value)
+        put_key(data, key, value)
     for name, value in point.values.items():
         if name != arena:
-            _put(data, spec.axes[name].key, value)
+            put_key(data, spec.axes[name].key, value)
     if point.seed is not None:
         data["seed"] = int(point.seed)
     return data

@@ -163,3 +163,11 @@ def test_arena_axis_builds_the_generated_arena(tmp_path: Path) -> None:
     assert run_sweep(str(_spec(tmp_path, bad)), tmp_path / "o") == EXIT_INVALID
     with pytest.raises(SweepSpecError, match="at most one axis"):
         load_spec(_spec(tmp_path, {**data, "axes": {"a": {"arenas": ["forest"]}, "b": {"arenas": ["rooms"]}}}))
+
+
+def test_command_line_values_read_yaml_with_its_exponent_numbers() -> None:
+    from artveh_bringup.sweep_spec import cli_value
+
+    assert cli_value("1e-5") == 1e-5 and isinstance(cli_value("1e-5"), float)  # YAML 1.1 says str
+    assert cli_value("1.0e-5") == 1e-5 and cli_value("3") == 3 and cli_value("true") is True
+    assert cli_value("coupled") == "coupled" and cli_value("[1, 2]") == [1, 2]
