@@ -19,7 +19,7 @@ the estimation errors, settling after the slip steps, 2-sigma consistency, and e
 dropped for 10 s mid-run (600-610 s).
 
 --set KEY=VALUE (repeatable) changes a dotted key of ``circle_estimated`` for every run, as a
-sweep's ``set`` does: ``--set estimator.rear_slip=coupled --set estimator.q_alpha=1e-5``, or
+sweep's ``set`` does: ``--set estimator.rear_slip=coupled --set estimator.q_alpha_coupled=1e-5``, or
 the vehicle's ``--set slip.rear=0.0`` (the sensors stay the suite above; ``--position-std``
 sets the pose sensor's std). A key or value the scenario refuses is a one-line error, exit 2.
 

@@ -291,7 +291,8 @@ def variant_scenarios(records: Mapping[str, RunRecord]) -> dict[str, dict]:
     Returns:
         ``<name>+<fidelity>`` (:func:`.report.fidelity.variant_name`) -> the scenario's data
         (``Scenario.with_fidelity``, renamed). Open-loop runs without a goal have no switch, and a
-        run on estimates (``estimation`` other than ``truth``) needs the graph's estimator: none for those.
+        run on estimates (``estimation`` other than ``truth``) is no experiment of the thesis, which has
+        no estimator: none for those.
     """
     from .report.fidelity import is_variant, variant_name
 
@@ -300,7 +301,7 @@ def variant_scenarios(records: Mapping[str, RunRecord]) -> dict[str, dict]:
         sc = rec.run.scenario if rec.run is not None else None
         if sc is None or is_variant(name) or (sc.controller.type == "open_loop" and sc.goal is None):
             continue
-        if getattr(sc, "estimation", "truth") != "truth":  # the core engine has no estimator
+        if getattr(sc, "estimation", "truth") != "truth":  # not a thesis experiment (it has no estimator)
             continue
         other = "extended" if sc.fidelity == "thesis" else "thesis"
         vname = variant_name(name, other)

@@ -10,7 +10,8 @@ moving-horizon least-squares problem with scipy costs milliseconds per solve. Th
 weak spot, a confident wrong linearisation point, is handled by the gating re-sync below.
 
 State and model: :mod:`artveh_estimation.process` (the slip angles as random walks or
-first-order Gauss-Markov processes). Measurements: :mod:`artveh_estimation.measurements`.
+first-order Gauss-Markov processes; ``rear_slip: coupled``: the rear one about Paper C's
+coupling to the articulation). Measurements: :mod:`artveh_estimation.measurements`.
 
 Robustness, in order of the update:
 
@@ -71,10 +72,12 @@ class EkfConfig:
             the articulation, e.g. Paper C's coupled alpha = asin(-l2/(l1+l2) sin gamma)).
         tau_beta: Front slip Gauss-Markov time constant [s]; None: random walk.
         tau_alpha: Rear slip time constant [s]; None: random walk.
-        rear_slip: ``random_walk`` (alpha a free random walk, or Gauss-Markov about 0) or
-            ``coupled`` (alpha a residual about Paper C's coupling to the articulation, decaying
-            toward it with ``tau_alpha``; :mod:`artveh_estimation.process`). With ``coupled``,
-            ``q_alpha`` is the residual's density: the coupling itself moves with gamma.
+        rear_slip: ``random_walk`` (alpha a free random walk, or Gauss-Markov about 0, density
+            ``q_alpha``) or ``coupled`` (alpha a residual about Paper C's coupling to the
+            articulation, density ``q_alpha_coupled``, decaying toward it with ``tau_alpha``;
+            :mod:`artveh_estimation.process`).
+        q_alpha_coupled: The coupled model's residual random walk [rad^2/s]: small, since the
+            coupling itself moves with gamma.
         gate_probability: Chi-square gate: innovations beyond this quantile are rejected.
         resync_after: Consecutive rejections of one sensor after which it is fused anyway
             (with the covariance raised, see the module docstring), >= 1.
@@ -94,6 +97,7 @@ class EkfConfig:
     tau_beta: float | None = None
     tau_alpha: float | None = None
     rear_slip: str = "random_walk"
+    q_alpha_coupled: float = 1e-5
     gate_probability: float = 0.9999
     resync_after: int = 3
     max_step: float = 0.1
@@ -103,7 +107,7 @@ class EkfConfig:
     slip_limit: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("q_position", "q_heading", "q_articulation", "q_speed", "q_beta", "q_alpha"):
+        for name in ("q_position", "q_heading", "q_articulation", "q_speed", "q_beta", "q_alpha", "q_alpha_coupled"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0):
                 raise ModelError(f"{name} must be finite and >= 0, got {v!r}")
@@ -136,8 +140,9 @@ class EkfConfig:
     @property
     def process_noise(self) -> NDArray[np.float64]:
         """Diagonal of the continuous process noise, per state."""
+        q_alpha = self.q_alpha_coupled if self.coupled_rear else self.q_alpha
         return np.array([self.q_position, self.q_position, self.q_heading, self.q_articulation,
-                         self.q_speed, self.q_beta, self.q_alpha])
+                         self.q_speed, self.q_beta, q_alpha])
 
 
 @dataclass(frozen=True)

@@ -111,14 +111,14 @@ def test_coupled_rear_model_converges_on_noise_free_data():
 def test_a_coupled_rear_slip_is_tracked_better_by_the_coupled_model():
     """The weave moves gamma by +-0.3 rad, and Paper C's rear slip with it. A free random walk
     needs its large q_alpha to follow that (with q_alpha = 1e-5 it loses both slips); the
-    coupled model, whose residual barely moves, does better on both with the small one."""
+    coupled model, whose residual barely moves, does better on both with as small a one."""
     def rms(config: EkfConfig) -> tuple[float, float]:
         run = open_loop(slip_steps(), CoupledRearSlip(), 150.0, sensors(1.0), config=config)
         assert run.finite
         return rms_after(run.t, run.error[:, B], 10.0), rms_after(run.t, run.error[:, A], 10.0)
 
     free, free_small = rms(EkfConfig()), rms(EkfConfig(q_alpha=1e-5))
-    coupled_small = rms(EkfConfig(rear_slip="coupled", q_alpha=1e-5))
+    coupled_small = rms(EkfConfig(rear_slip="coupled"))  # q_alpha_coupled 1e-5
     assert coupled_small[0] < free[0] and coupled_small[1] < free[1]
     assert free_small[0] > free[0] and free_small[1] > free[1]
 

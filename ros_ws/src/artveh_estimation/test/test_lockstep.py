@@ -19,7 +19,7 @@ from artveh_estimation.messages import (
     pose_measurement,
     speed_measurement,
 )
-from artveh_estimation.process import G
+from artveh_estimation.process import A, G
 from artveh_model.errors import ScenarioError
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import parse_scenario
@@ -123,7 +123,9 @@ def test_tuning_from_the_scenario_then_the_overrides_over_the_defaults():
     assert config_from_scenario(_tuned({})) == defaults
     cfg = config_from_scenario(_tuned({"q_beta": 4e-4, "tau_alpha": 5.0}))
     assert (cfg.q_beta, cfg.tau_alpha, cfg.q_alpha) == (4e-4, 5.0, defaults.q_alpha)
-    assert defaults.rear_slip == "random_walk" and config_from_scenario(_tuned({"rear_slip": "coupled"})).coupled_rear
+    assert defaults.rear_slip == "random_walk" and defaults.process_noise[A] == defaults.q_alpha
+    coupled = config_from_scenario(_tuned({"rear_slip": "coupled", "q_alpha_coupled": 2e-5}))
+    assert coupled.coupled_rear and coupled.process_noise[A] == 2e-5  # the residual's, not q_alpha
     assert config_from_scenario(_tuned({"q_beta": 4e-4}), q_beta=1e-5).q_beta == 1e-5  # a parameter wins
     # every key the scenario takes is a field of the filter's configuration
     assert set(EstimatorTuning.model_fields) <= set(EkfConfig.__dataclass_fields__)

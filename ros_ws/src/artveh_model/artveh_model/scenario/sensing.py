@@ -204,8 +204,10 @@ class EstimatorTuning(_Model):
     tau_alpha: float | None = Field(None, gt=0, le=L.MAX_DURATION,
                                     description="rear slip Gauss-Markov time constant [s]; null: random walk")
     rear_slip: Literal["random_walk", "coupled"] | None = Field(
-        None, description="rear slip model: random_walk (free) or coupled (a residual about Paper C's coupling "
-        "to the articulation; q_alpha is then the residual's); null: random_walk")
+        None, description="rear slip model: random_walk (free, q_alpha) or coupled (a residual about Paper C's "
+        "coupling to the articulation, q_alpha_coupled); null: random_walk")
+    q_alpha_coupled: float | None = Field(None, gt=0, le=MAX_PROCESS_NOISE,
+                                          description="rear slip residual random walk of rear_slip: coupled [rad^2/s]")
     gate_probability: float | None = Field(None, gt=0, lt=1,
                                            description="chi-square gate quantile (innovations beyond are outliers)")
     resync_after: int | None = Field(None, ge=1, le=1000,
