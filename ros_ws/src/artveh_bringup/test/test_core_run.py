@@ -56,19 +56,31 @@ def test_a_run_on_estimates_feeds_the_controller_the_estimates() -> None:
     assert float(np.max(np.abs(radial[-25:]))) < 0.05
 
 
-def test_estimated_pose_gives_the_mpc_the_true_slip() -> None:
-    # Pose from the estimator, slip from the plant: the commands are neither the truth-fed
-    # run's (the pose differs) nor the estimated run's (the slip differs from the first tick:
-    # the estimate starts at its prior, the truth does not).
-    runs = {e: run_core(parse_scenario(shortened("circle_estimated", duration=10.0, estimation=e)))
-            for e in ("truth", "estimated", "estimated_pose")}
-    cmd = {e: np.array(r.columns["cmd"])[:, 1] for e, r in runs.items()}
-    assert not np.array_equal(cmd["estimated_pose"], cmd["truth"])
-    assert not np.array_equal(cmd["estimated_pose"], cmd["estimated"])
-    # both estimated runs record the estimator's outputs, from the same sensors while the
-    # commands agree: the first tick's estimate is the same
-    first = [runs[e].columns["estimate"][0] for e in ("estimated", "estimated_pose")]
-    assert first[0] == first[1]
+def test_estimated_pose_gives_the_mpc_the_true_slip(monkeypatch: pytest.MonkeyPatch) -> None:
+    # What the MPC is given, per tick: with estimated_pose the plant's slip and the
+    # estimator's speed; with estimated the estimator's slip too.
+    from artveh_mpc.controller import PathController
+
+    given: list[tuple[float, float, float]] = []
+    step = PathController.step
+
+    def spy(self, t, e_d, e_h, e_c, v, beta, alpha, gamma):  # noqa: ANN001, ANN202
+        given.append((v, beta, alpha))
+        return step(self, t, e_d, e_h, e_c, v, beta, alpha, gamma)
+
+    monkeypatch.setattr(PathController, "step", spy)
+    for estimation in ("estimated_pose", "estimated"):
+        given.clear()
+        run = run_core(parse_scenario(shortened("circle_estimated", duration=10.0, estimation=estimation)))
+        slip = np.array(run.columns["slip"])[:, 1:3]
+        est = np.array(run.columns["estimate"])[:, 1:3]
+        odom_v = np.array(run.columns["odom"])[:, 4]
+        got = np.array(given)
+        assert got.shape == (len(slip), 3)
+        assert not np.array_equal(got[:, 0], odom_v)  # the estimator's speed, not the truth's
+        want = slip if estimation == "estimated_pose" else est
+        np.testing.assert_array_equal(got[:, 1:], want)
+        assert not np.array_equal(slip, est)
 
 
 def test_deterministic_and_complete() -> None:
