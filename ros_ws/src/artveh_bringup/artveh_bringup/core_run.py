@@ -201,9 +201,10 @@ class _Estimator:
                   0.5 * (float(cov[X, X]) + float(cov[Y, Y])))
         return (x, y, theta, float(s[V]), float(s[G]), float(s[B]), float(s[A])), record
 
-    def command(self, ns: int, u: float) -> None:
-        """The command the MPC sent for tick ``ns`` (the next tick's answer waits for it)."""
-        self.loop.add_command(ns, float(u))
+    def command(self, ns: int, u: float, drive_speed: float | None) -> None:
+        """The command the MPC sent for tick ``ns`` (the next tick's answer waits for it), with
+        the speed it commands (a backup's ``drive`` joint) or None."""
+        self.loop.add_command(ns, float(u), drive_speed)
 
 
 def _odom_pose(state: NDArray[np.float64]) -> tuple[float, float, float]:
@@ -331,7 +332,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         run.add("mode", ns, mode)
         run.add("cmd", ns, u)
         if estimator is not None:
-            estimator.command(ns, u)
+            estimator.command(ns, u, out.drive_speed if ctrl is not None else None)
         if plant.finished:
             break
         plant.advance(u, speed_override=out.drive_speed if ctrl is not None else None)

@@ -83,6 +83,31 @@ def test_estimated_pose_gives_the_mpc_the_true_slip(monkeypatch: pytest.MonkeyPa
         assert not np.array_equal(slip, est)
 
 
+def test_a_backup_on_estimates_tells_the_estimator_its_speed(monkeypatch: pytest.MonkeyPatch) -> None:
+    # u_trap seed 1 backs up once (15.6 s on) at 0.5 m/s from 1 m/s: the command names the
+    # speed, and the estimator takes it at the interval's start. Without that input the first
+    # reversing tick is predicted at the old speed and the speed sensor is gated until the
+    # re-sync: 0.3 m off (measured 2026-12-24: 0.026 m at most while reversing with the input).
+    from artveh_estimation.lockstep import EstimatorLoop
+    from artveh_sim.arenas import make_arena
+
+    data = make_arena("u_trap", 1).scenario
+    data.update(sensors=shortened("circle_estimated")["sensors"], estimation="estimated", duration=30.0)
+
+    def reversing_errors() -> np.ndarray:
+        run = run_core(parse_scenario(data))
+        odom = {int(r[0]): r for r in run.columns["odom"]}
+        err = np.array([(odom[int(e[0])][4], math.hypot(e[5] - odom[int(e[0])][1], e[6] - odom[int(e[0])][2]))
+                        for e in run.columns["estimate"]])
+        assert np.any(err[:, 0] < 0.0), "no backup"
+        return err[err[:, 0] < 0.0, 1]
+
+    told = reversing_errors()
+    monkeypatch.setattr(EstimatorLoop, "_drive", lambda self, tick: None)
+    untold = reversing_errors()
+    assert float(np.max(told)) < 0.1 < 0.2 < float(np.max(untold))
+
+
 def test_deterministic_and_complete() -> None:
     sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
     a, b = run_core(sc), run_core(sc)
@@ -183,3 +208,19 @@ def test_core_equals_graph_through_a_backup(tmp_path: Path) -> None:
     assert gm["goal_reached"] is True and gm["collided"] is False
     assert gm["backups"] >= 1 and float(np.min(graph.odom["v"])) == -0.5
     assert graph.counts["/planner/drive"] == graph.counts["/vehicle/cmd_articulation"]
+
+
+@pytest.mark.graph
+@pytest.mark.slow
+def test_core_equals_graph_through_a_backup_on_estimates(tmp_path: Path) -> None:
+    """u_trap seed 1 on the estimator's outputs, through its backup: the estimator node reads
+    the commanded speed from the command's drive joint as the core engine hands it over."""
+    from artveh_sim.arenas import make_arena
+
+    data = dict(make_arena("u_trap", 1).scenario)
+    data.update(sensors=shortened("circle_estimated")["sensors"], estimation="estimated", duration=30.0)
+    path = tmp_path / "u_trap_1_estimated.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    graph = load_run(_graph_run(path, tmp_path / "bag"))
+    gm = _assert_same(graph, core_run_data(run_core(load_scenario(path))))
+    assert gm["backups"] >= 1 and gm["collided"] is False and float(np.min(graph.odom["v"])) == -0.5

@@ -48,7 +48,7 @@ from artveh_model.params import VehicleParams
 from artveh_model.stamps import NS_PER_S
 
 from .measurements import KINDS, Measurement, observe, residual
-from .process import N_STATE, A, B, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
+from .process import N_STATE, A, B, G, V, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
 
 __all__ = ["REAR_SLIP_MODELS", "EkfConfig", "Estimate", "UpdateOutcome", "SlipEkf"]
 
@@ -78,6 +78,9 @@ class EkfConfig:
             :mod:`artveh_estimation.process`).
         q_alpha_coupled: The coupled model's residual random walk [rad^2/s]: small, since the
             coupling itself moves with gamma.
+        drive_speed_std: How closely the vehicle drives a commanded speed [m/s] (a backup's
+            ``drive`` joint on the command, issue 14): the speed is set to it, with this std,
+            when the command starts or changes it (:meth:`SlipEkf.set_speed`).
         gate_probability: Chi-square gate: innovations beyond this quantile are rejected.
         resync_after: Consecutive rejections of one sensor after which it is fused anyway
             (with the covariance raised, see the module docstring), >= 1.
@@ -98,6 +101,7 @@ class EkfConfig:
     tau_alpha: float | None = None
     rear_slip: str = "random_walk"
     q_alpha_coupled: float = 1e-5
+    drive_speed_std: float = 0.05
     gate_probability: float = 0.9999
     resync_after: int = 3
     max_step: float = 0.1
@@ -115,6 +119,8 @@ class EkfConfig:
             v = getattr(self, name)
             if v is not None and not v > 0.0:
                 raise ModelError(f"{name} must be > 0 or None, got {v!r}")
+        if not (math.isfinite(self.drive_speed_std) and self.drive_speed_std > 0.0):
+            raise ModelError(f"drive_speed_std must be finite and > 0, got {self.drive_speed_std!r}")
         if self.rear_slip not in REAR_SLIP_MODELS:
             raise ModelError(f"rear_slip must be one of {', '.join(REAR_SLIP_MODELS)}, got {self.rear_slip!r}")
         if not 0.0 < self.gate_probability < 1.0:
@@ -340,6 +346,20 @@ class SlipEkf:
             self.counters.resyncs += 1
         return UpdateOutcome(True, nis, resync=resync)
 
+    def set_speed(self, speed: float) -> bool:
+        """The speed set by a command [m/s] (a known input, not a sensor: no gate, no sensor
+        counters): the vehicle now drives ``speed`` +- ``drive_speed_std`` whatever it drove
+        before, so the speed's old error and its correlations are dropped. False (nothing
+        changed) for a non-finite speed."""
+        if not math.isfinite(speed):
+            return False
+        self.state[V] = float(speed)
+        self.cov[V, :] = 0.0
+        self.cov[:, V] = 0.0
+        self.cov[V, V] = self.config.drive_speed_std ** 2
+        self._hygiene(self.state, self.cov)
+        return True
+
     def _resync_raise(self, m: Measurement, jac: NDArray[np.float64], excess: NDArray[np.float64],
                       gamma_dot: float) -> NDArray[np.float64]:
         """The covariance increase of a re-sync.
@@ -384,13 +404,18 @@ class SlipEkf:
     # ------------------------------------------------------------------ hygiene
 
     def _hygiene(self, s: NDArray[np.float64], cov: NDArray[np.float64]) -> None:
-        """In place: slip within its limit, covariance symmetric with its variances between
-        floor and cap (scaling a row and column keeps it PSD). The speed keeps its sign: the
-        vehicle reverses when the planner backs up (issue 14); a floor at 0 held the estimate
-        at 0 m/s while the vehicle reversed at 0.5 m/s."""
+        """In place: slip within its limit, the articulation within the vehicle's bound,
+        covariance symmetric with its variances between floor and cap (scaling a row and
+        column keeps it PSD). The articulation: at full lock the encoder's noise pushed the
+        estimate past the bound, and every consumer rejected it as implausible (the graph
+        stalled; issue 15). The speed keeps its sign: the vehicle reverses when the planner
+        backs up (issue 14); a floor at 0 held the estimate at 0 m/s while the vehicle
+        reversed at 0.5 m/s."""
         lim = self.config.slip_limit
         s[B] = min(max(s[B], -lim), lim)
         s[A] = min(max(s[A], -lim), lim)
+        g_max = self.params.max_articulation
+        s[G] = min(max(s[G], -g_max), g_max)
         cov[:] = 0.5 * (cov + cov.T)
         d = np.diag(cov).copy()
         over = d > self._cap

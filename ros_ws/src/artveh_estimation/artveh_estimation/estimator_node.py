@@ -39,7 +39,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from artveh_model.errors import ArtvehError, ModelError
-from artveh_model.messages import JOINT_NAME
+from artveh_model.messages import JOINT_NAME, drive_speed
 from artveh_model.scenario import load_scenario
 from artveh_model.stamps import NS_PER_S, all_finite, set_stamp, set_yaw, stamp_to_ns, tick_stamp_ns
 from artveh_ros.conversions import diagnostic_array_cdr, relative_topic
@@ -68,6 +68,7 @@ _TUNING = {
     "tau_alpha": "rear slip Gauss-Markov time constant [s]; <= 0: random walk",
     "rear_slip": "rear slip model: random_walk, or coupled (a residual about Paper C's coupling to gamma)",
     "q_alpha_coupled": "rear slip residual random walk of rear_slip coupled [rad^2/s]",
+    "drive_speed_std": "how closely the vehicle drives a commanded (backup) speed [m/s]",
     "gate_probability": "chi-square gate probability (innovations beyond are outliers)",
     "resync_after": "consecutive rejections of a sensor after which it is fused anyway",
     "max_step": "longest prediction step [s]",
@@ -163,7 +164,7 @@ class EstimatorNode(ArtvehNode):
     def _on_command(self, msg: JointState) -> None:
         cmd = self.checked(command_rate(msg), "a command without a finite 'articulation' velocity")
         if cmd is not None:
-            self.loop.add_command(*cmd)
+            self.loop.add_command(*cmd, drive_speed(msg))
             self._answer_ready()
 
     def _on_clock(self, msg: Clock) -> None:

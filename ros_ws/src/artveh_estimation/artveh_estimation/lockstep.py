@@ -9,7 +9,12 @@ and returns the estimate at the tick.
 Inputs: the command stamped ``t_j`` is the articulation rate the plant holds over
 ``[t_j, t_{j+1})``; before the first command it is 0 (the plant starts at rest in
 gamma). The filter predicts across tick boundaries with the command of each interval (cut
-to the vehicle's rate bound, as the plant does).
+to the vehicle's rate bound, as the plant does). A command that also names a speed (the
+``drive`` joint of a backup, issue 14) sets the filter's speed to it at ``t_j`` when it
+starts or changes the commanded speed (:meth:`SlipEkf.set_speed`): the plant drives the
+period at it, and without the input the first tick of a backup was predicted at the old
+speed, the speed sensor gated as an outlier until the re-sync (0.3 m off). The end of a
+backup names no speed (the vehicle returns to its own), so the speed sensor alone tells it.
 
 When tick k can be answered:
 
@@ -29,6 +34,7 @@ tick), is not fused again (counted in ``late`` and ``duplicates``).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -84,6 +90,8 @@ class EstimatorLoop:
         self.next_tick = 0
         self.clock_ns = -1
         self.commands: dict[int, float] = {}
+        self.drives: dict[int, float] = {}  # tick -> commanded speed [m/s] (backups)
+        self._conditioned: int | None = None  # the tick whose drive the filter holds
         self._pending: list[Measurement] = []
         self._seen: set[tuple[str, int]] = set()
         self.late = 0
@@ -98,13 +106,16 @@ class EstimatorLoop:
         """The simulation clock reached ``stamp_ns``."""
         self.clock_ns = max(self.clock_ns, int(stamp_ns))
 
-    def add_command(self, stamp_ns: int, gamma_dot: float) -> None:
-        """The command stamped ``stamp_ns`` (a tick's stamp): held over that tick's period."""
+    def add_command(self, stamp_ns: int, gamma_dot: float, drive_speed: float | None = None) -> None:
+        """The command stamped ``stamp_ns`` (a tick's stamp): held over that tick's period, with
+        the speed [m/s] it commands (a backup), if any (a non-finite one is ignored)."""
         tick = int(stamp_ns) // self.period_ns
         rate_max = self.params.max_articulation_rate
         if rate_max is not None:
             gamma_dot = min(max(gamma_dot, -rate_max), rate_max)
         self.commands[tick] = float(gamma_dot)
+        if drive_speed is not None and math.isfinite(drive_speed):
+            self.drives[tick] = float(drive_speed)
 
     def add_measurement(self, m: Measurement) -> bool:
         """Queue a measurement; False when it is not fused: a duplicate (seen before, or in
@@ -167,12 +178,23 @@ class EstimatorLoop:
         return self.commands[max(earlier)] if earlier else 0.0
 
     def predict_to(self, t_ns: int) -> None:
-        """Advance the filter to ``t_ns`` with each interval's command."""
+        """Advance the filter to ``t_ns`` with each interval's command (and commanded speed)."""
         while self.ekf.stamp_ns < t_ns:
             t0 = self.ekf.stamp_ns
             tick = t0 // self.period_ns
+            self._drive(tick)
             t1 = min(self.tick_ns(tick + 1), t_ns)
             self.ekf.predict(t1, self._command(tick))
+
+    def _drive(self, tick: int) -> None:
+        """At the start of tick ``tick``'s interval: set the speed to its commanded one when that
+        starts or changes a commanded speed (once per tick)."""
+        speed = self.drives.get(tick)
+        if speed is None or self._conditioned == tick or self.ekf.stamp_ns != self.tick_ns(tick):
+            return
+        if self.drives.get(tick - 1) != speed:
+            self.ekf.set_speed(speed)
+        self._conditioned = tick
 
     def answer(self) -> Estimate:
         """Answer the next tick (call when :meth:`ready`): fuse what has come up to it, in
@@ -202,10 +224,10 @@ class EstimatorLoop:
         filter itself is advanced only in lockstep)."""
         if self.ekf.stamp_ns >= t_ns:
             return self.ekf.estimate(None, self.input_at(t_ns))
-        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns
+        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._conditioned
         self.predict_to(t_ns)
         est = self.ekf.estimate(None, self.input_at(t_ns))
-        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns = saved
+        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._conditioned = saved
         return est
 
     def _forget(self, t_ns: int) -> None:
@@ -217,5 +239,7 @@ class EstimatorLoop:
         for j in older:
             if j != max(older):
                 del self.commands[j]
+        for j in [j for j in self.drives if j < base - 1]:
+            del self.drives[j]
         horizon = t_ns if self.expected is not None else self.ekf.stamp_ns - 1
         self._seen = {key for key in self._seen if key[1] > horizon}

@@ -33,11 +33,11 @@ def weave(t: float, _truth, _est) -> tuple[float, int]:
     return 0.06 * math.cos(0.2 * t), 0
 
 
-def open_loop(beta, alpha, duration: float, suite: SensorSuite, v=2.0, config=None, gamma0=0.0):
+def open_loop(beta, alpha, duration: float, suite: SensorSuite, v=2.0, config=None, gamma0=0.0, drive=None):
     slips = SlipModel(beta, alpha)
     speed = PiecewiseConstant.constant(v) if isinstance(v, float) else v
     return run_sensed(P, np.array([0.0, 0.0, 0.0, gamma0]), speed, slips, suite, weave, duration,
-                      config=config)
+                      config=config, drive=drive)
 
 
 def test_noise_free_data_converge_to_the_true_slip():
@@ -207,3 +207,33 @@ def test_a_reversing_vehicle_is_followed_with_its_sign():
     late = run.t >= 22.0
     assert np.max(np.abs(run.error[late, V])) < 0.1
     assert np.max(np.hypot(run.error[late, X], run.error[late, Y])) < 0.05
+
+
+def test_a_commanded_speed_replaces_the_speed():
+    """A backup's command names its speed (a known input): the speed becomes it, with
+    drive_speed_std, and its old error and correlations are gone (the graph-level effect:
+    ``test_core_run.py``)."""
+    # a known input replaces the speed: its old error and correlations are gone
+    ekf = SlipEkf(P, EkfConfig(drive_speed_std=0.1), np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]))
+    ekf.update(Measurement("pose", 0, np.zeros(3), np.eye(3) * 1e-4), 0.0)
+    ekf.predict(NS // 2, 0.1)  # correlates the speed with the position
+    assert abs(ekf.cov[0, V]) > 1e-6
+    before = ekf.cov.copy()
+    assert ekf.set_speed(-0.5)
+    assert ekf.state[V] == -0.5 and ekf.cov[V, V] == pytest.approx(0.01)
+    assert not np.any(np.delete(ekf.cov[V], V)) and not np.any(np.delete(ekf.cov[:, V], V))
+    others = [i for i in range(N_STATE) if i != V]
+    np.testing.assert_array_equal(ekf.cov[np.ix_(others, others)], before[np.ix_(others, others)])
+    assert not ekf.set_speed(math.nan) and ekf.state[V] == -0.5
+
+
+def test_the_articulation_estimate_stays_within_the_vehicles_bound():
+    """At full lock the encoder's noise reads past the bound; the estimate does not follow (every
+    consumer checks the bound and would reject the estimator's joint state)."""
+    g_max = P.max_articulation
+    ekf = SlipEkf(P, EkfConfig(), np.array([0.0, 0.0, 0.0, g_max, 1.0, 0.0, 0.0]))
+    for k in range(1, 11):
+        ekf.predict(k * NS // 20, 0.0)
+        ekf.update(Measurement("articulation", k * NS // 20, np.array([g_max + 0.004]), np.array([[4e-6]])), 0.0)
+        assert abs(ekf.state[3]) <= g_max
+    assert ekf.state[3] == g_max
