@@ -91,7 +91,7 @@ class EstimatorLoop:
         self.clock_ns = -1
         self.commands: dict[int, float] = {}
         self.drives: dict[int, float] = {}  # tick -> commanded speed [m/s] (backups)
-        self._conditioned: int | None = None  # the tick whose drive the filter holds
+        self._drive_tick: int | None = None  # the last tick whose drive was taken
         self._pending: list[Measurement] = []
         self._seen: set[tuple[str, int]] = set()
         self.late = 0
@@ -190,11 +190,11 @@ class EstimatorLoop:
         """At the start of tick ``tick``'s interval: set the speed to its commanded one when that
         starts or changes a commanded speed (once per tick)."""
         speed = self.drives.get(tick)
-        if speed is None or self._conditioned == tick or self.ekf.stamp_ns != self.tick_ns(tick):
+        if speed is None or self._drive_tick == tick or self.ekf.stamp_ns != self.tick_ns(tick):
             return
         if self.drives.get(tick - 1) != speed:
             self.ekf.set_speed(speed)
-        self._conditioned = tick
+        self._drive_tick = tick
 
     def answer(self) -> Estimate:
         """Answer the next tick (call when :meth:`ready`): fuse what has come up to it, in
@@ -224,10 +224,10 @@ class EstimatorLoop:
         filter itself is advanced only in lockstep)."""
         if self.ekf.stamp_ns >= t_ns:
             return self.ekf.estimate(None, self.input_at(t_ns))
-        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._conditioned
+        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._drive_tick
         self.predict_to(t_ns)
         est = self.ekf.estimate(None, self.input_at(t_ns))
-        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._conditioned = saved
+        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._drive_tick = saved
         return est
 
     def _forget(self, t_ns: int) -> None:
