@@ -52,6 +52,7 @@ from numpy.typing import NDArray
 
 from artveh_model.diagnostics import MPC, PLANNER
 from artveh_model.messages import path_points, scan_points_map
+from artveh_model.plausibility import Bounds
 from artveh_model.stamps import NS_PER_S, set_yaw, yaw_of
 from artveh_sim.analysis.metrics import RunMetrics, compute_metrics
 from artveh_sim.analysis.run_data import RunData, _kind
@@ -174,6 +175,7 @@ class _Estimator:
         # that estimate), parsed; None when the node would drop it.
         self._measurement: Callable[[Any], Any] = lambda r: parse[r.kind](sensor_message(r))
         self._index = (X, Y, G, V, B, A)  # in the filter's state [x1, y1, theta1, gamma, v, beta, alpha]
+        self._bounds = Bounds.of(scenario)
         self.loop = EstimatorLoop(scenario.vehicle_params(), config_from_scenario(scenario),
                                   prior_from_scenario(scenario), tick_stamp_ns(1, scenario.control_period),
                                   suite.expected)
@@ -197,6 +199,14 @@ class _Estimator:
         est = loop.answer()
         s, cov = est.state, est.cov
         x, y, theta = _odom_pose(s)  # the state starts [x1, y1, theta1], as the odometry's does
+        # What the graph's consumers would reject (and then act on their last good input, which
+        # this engine does not model): refused here, so that the engines cannot part silently.
+        for name, value in (("odom", (x, y, theta, float(s[V]))), ("joint", float(s[G])),
+                            ("slip", (float(s[B]), float(s[A]), 0.0))):
+            problem = self._bounds.check(name, value)
+            if problem is not None:
+                raise RuntimeError(f"the estimator's answer to tick {ns} ns would be rejected by its consumers "
+                                   f"({name}: {problem})")
         record = (float(s[B]), float(s[A]), est.std(B), est.std(A), x, y, theta,
                   0.5 * (float(cov[X, X]) + float(cov[Y, Y])))
         return (x, y, theta, float(s[V]), float(s[G]), float(s[B]), float(s[A])), record
@@ -228,7 +238,9 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
             either).
         RuntimeError: on estimates (``estimation: estimated`` or ``estimated_pose``), a tick the
             estimator cannot answer (a reading its lockstep expects is missing: the graph would
-            stall on it).
+            stall on it), or an answer the graph's consumers would reject as implausible
+            (:class:`artveh_model.plausibility.Bounds`: outside the world, faster than the
+            vehicle, beyond its articulation bound).
     """
     from artveh_mpc.controller import OpenLoopController, controller_from_config
     from artveh_planner.bug import BugPlanner, config_from_scenario

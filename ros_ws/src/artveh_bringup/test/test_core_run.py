@@ -108,6 +108,24 @@ def test_a_backup_on_estimates_tells_the_estimator_its_speed(monkeypatch: pytest
     assert float(np.max(told)) < 0.1 < 0.2 < float(np.max(untold))
 
 
+def test_an_estimate_the_graph_would_reject_stops_the_core_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The graph's consumers reject an implausible estimate and go on with their last good
+    # input (not modelled here): the core engine refuses it instead of parting silently.
+    from artveh_estimation.lockstep import EstimatorLoop
+
+    answer = EstimatorLoop.answer
+
+    def past_the_bound(self):  # noqa: ANN001, ANN202
+        est = answer(self)
+        if self.next_tick == 6:  # tick 5 answered
+            est.state[3] = self.params.max_articulation + 0.01
+        return est
+
+    monkeypatch.setattr(EstimatorLoop, "answer", past_the_bound)
+    with pytest.raises(RuntimeError, match="tick 1000000000 ns would be rejected.*joint: articulation"):
+        run_core(parse_scenario(shortened("circle_estimated", duration=5.0)))
+
+
 def test_deterministic_and_complete() -> None:
     sc = parse_scenario(shortened("paper_c_circle_switching", duration=20.0))
     a, b = run_core(sc), run_core(sc)
