@@ -199,8 +199,9 @@ class _Estimator:
         est = loop.answer()
         s, cov = est.state, est.cov
         x, y, theta = _odom_pose(s)  # the state starts [x1, y1, theta1], as the odometry's does
-        # What the graph's consumers would reject (and then act on their last good input, which
-        # this engine does not model): refused here, so that the engines cannot part silently.
+        # What the graph's consumers would reject (rejected inputs are not modelled here; in
+        # u_trap seed 1 the graph's lockstep stalled on them): refused, so that the engines
+        # cannot part silently.
         for name, value in (("odom", (x, y, theta, float(s[V]))), ("joint", float(s[G])),
                             ("slip", (float(s[B]), float(s[A]), 0.0))):
             problem = self._bounds.check(name, value)

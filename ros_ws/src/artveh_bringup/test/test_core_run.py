@@ -109,8 +109,8 @@ def test_a_backup_on_estimates_tells_the_estimator_its_speed(monkeypatch: pytest
 
 
 def test_an_estimate_the_graph_would_reject_stops_the_core_run(monkeypatch: pytest.MonkeyPatch) -> None:
-    # The graph's consumers reject an implausible estimate and go on with their last good
-    # input (not modelled here): the core engine refuses it instead of parting silently.
+    # The graph's consumers reject an implausible estimate (not modelled here): the core
+    # engine refuses it instead of parting from the graph silently.
     from artveh_estimation.lockstep import EstimatorLoop
 
     answer = EstimatorLoop.answer
