@@ -73,18 +73,15 @@ def load(sets: list[str]):  # noqa: ANN201 - artveh_model.scenario.Scenario
     a malformed item, a key the scenario refuses or a bad value."""
     import yaml
 
-    from artveh_bringup.sweep_spec import SweepSpecError, cli_value, put_key
+    from artveh_bringup.sweep_spec import cli_assignment, put_key
     from artveh_model.errors import ScenarioError
 
     data = yaml.safe_load(SCENARIO.read_text())
     for item in sets:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
         try:
-            put_key(data, key.strip(), cli_value(value))
-        except (yaml.YAMLError, SweepSpecError) as exc:
-            raise ValueError(f"--set {item!r}: {str(exc).splitlines()[0]}") from None
+            put_key(data, *cli_assignment(item))
+        except ValueError as exc:  # SweepSpecError is one: a parent that is not a mapping
+            raise ValueError(f"--set {item!r}: {exc}") from None
     try:
         return parse_scenario(data, str(SCENARIO))
     except ScenarioError as exc:

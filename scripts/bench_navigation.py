@@ -180,9 +180,7 @@ def _overrides(ap: argparse.ArgumentParser, items: dict[str, list[str]], family:
                fidelity: str) -> dict[str, dict[str, Any]]:
     """``--planner`` / ``--sensor KEY=VALUE`` items (``items``: section -> items) as section ->
     keys, validated on one arena (a bad key or value is a one-line usage error before any run)."""
-    import yaml
-
-    from artveh_bringup.sweep_spec import cli_value
+    from artveh_bringup.sweep_spec import cli_assignment
     from artveh_model.errors import ScenarioError
     from artveh_model.scenario import parse_scenario
 
@@ -190,13 +188,11 @@ def _overrides(ap: argparse.ArgumentParser, items: dict[str, list[str]], family:
     for section, given in items.items():
         keys = out.setdefault(section, {})
         for item in given:
-            key, sep, value = item.partition("=")
-            if not sep or not key.strip():
-                ap.error(f"--{section} {item!r}: expected KEY=VALUE")
             try:
-                keys[key.strip()] = cli_value(value)
-            except yaml.YAMLError as exc:
-                ap.error(f"--{section} {item!r}: the value is not YAML ({str(exc).splitlines()[0]})")
+                key, value = cli_assignment(item)
+            except ValueError as exc:
+                ap.error(f"--{section} {item!r}: {exc}")
+            keys[key] = value
     if any(out.values()):
         try:
             parse_scenario(_arena_data(family, seed, fidelity, out), "overrides")

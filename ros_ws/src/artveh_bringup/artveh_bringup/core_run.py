@@ -256,7 +256,6 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
     follows = navigation or scenario.reference is not None
     plant = PlantSimulator(scenario)
     estimator = _Estimator(scenario, plant) if scenario.reads_estimates else None
-    true_slip = not scenario.reads_estimated_slip
     sensor = _Sensor(scenario, seed) if navigation else None
     tracker = PathErrorTracker(params, TrackerConfig(window_behind=_WINDOW_BEHIND, window_ahead=_WINDOW_AHEAD,
                                                      curvature_baseline=_CURVATURE_BASELINE))
@@ -291,7 +290,7 @@ def run_core(scenario: Any, seed: int | None = None) -> CoreRun:
         if estimator is not None:  # what the remapped converter, planner and MPC read instead
             read, record = estimator.answer(ns, plant.readings)
             x, y, theta, v, gamma = read[:5]
-            if not true_slip:
+            if scenario.reads_estimated_slip:  # else the MPC keeps the plant's slip
                 beta, alpha = read[5:]
             run.add("estimate", ns, *record)
         if planner is not None:

@@ -40,8 +40,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["Point", "SweepSpec", "SweepSpecError", "cli_value", "expand", "load_spec", "put_key", "scenario_data",
-           "succeeded"]
+__all__ = ["Point", "SweepSpec", "SweepSpecError", "cli_assignment", "cli_value", "expand", "load_spec", "put_key",
+           "scenario_data", "succeeded"]
 
 
 class SweepSpecError(ValueError):
@@ -239,6 +239,22 @@ def cli_value(text: str) -> Any:
         except ValueError:
             pass
     return value
+
+
+def cli_assignment(item: str) -> tuple[str, Any]:
+    """A command line's ``KEY=VALUE`` as (key, :func:`cli_value` of the value).
+
+    Raises:
+        ValueError: no ``=`` or an empty key (``expected KEY=VALUE``), or a value that is not
+            YAML (one line).
+    """
+    key, sep, value = item.partition("=")
+    if not sep or not key.strip():
+        raise ValueError("expected KEY=VALUE")
+    try:
+        return key.strip(), cli_value(value)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"the value is not YAML ({str(exc).splitlines()[0]})") from None
 
 
 def put_key(data: dict[str, Any], key: str, value: Any) -> None:

@@ -143,8 +143,7 @@ class EstimationRun:
 
 def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseConstant, slips: SlipModel,
                sensors: SensorSuite, command: Command, duration: float, ts: float = 0.2, sim_step: float = 0.01,
-               config: EkfConfig | None = None, prior: NDArray[np.float64] | None = None,
-               drive: Callable[[float], float | None] | None = None) -> EstimationRun:
+               config: EkfConfig | None = None, prior: NDArray[np.float64] | None = None) -> EstimationRun:
     """The plant, its sensors and the estimator in lockstep, with ``command`` closing the loop.
 
     Tick k: the estimator answers (every reading of ``(t_{k-1}, t_k]`` fused), ``command``
@@ -163,9 +162,6 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
         sim_step: Plant step [s].
         config: Filter tuning (default :class:`EkfConfig`).
         prior: The estimator's prior mean (7,); default: ``initial``, speed 0, no slip.
-        drive: The speed [m/s] each tick's command names (a backup's ``drive`` joint), from the
-            tick's time [s]; None: no command names one. It only informs the estimator: the
-            plant drives ``speed``.
 
     Returns:
         The per-tick records (``e_d``, ``e_h`` empty).
@@ -200,7 +196,7 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
         rec_t[k], rec_u[k], rec_mode[k] = t_ns / NS_PER_S, u, mode
         rec_truth[k] = (truth.x, truth.y, truth.theta, truth.gamma, truth.v, truth.beta, truth.alpha)
         rec_est[k], rec_cov[k] = est.state, est.cov
-        loop.add_command(t_ns, u, None if drive is None else drive(t_ns / NS_PER_S))
+        loop.add_command(t_ns, u)
         for i in range(sub):
             ti_ns = t_ns + i * step_ns
             x, rate = integrate_held_rate(x, u, p, ti_ns / NS_PER_S, dt, 1, speed.at,

@@ -33,11 +33,11 @@ def weave(t: float, _truth, _est) -> tuple[float, int]:
     return 0.06 * math.cos(0.2 * t), 0
 
 
-def open_loop(beta, alpha, duration: float, suite: SensorSuite, v=2.0, config=None, gamma0=0.0, drive=None):
+def open_loop(beta, alpha, duration: float, suite: SensorSuite, v=2.0, config=None, gamma0=0.0):
     slips = SlipModel(beta, alpha)
     speed = PiecewiseConstant.constant(v) if isinstance(v, float) else v
     return run_sensed(P, np.array([0.0, 0.0, 0.0, gamma0]), speed, slips, suite, weave, duration,
-                      config=config, drive=drive)
+                      config=config)
 
 
 def test_noise_free_data_converge_to_the_true_slip():
