@@ -85,27 +85,32 @@ def test_estimated_pose_gives_the_mpc_the_true_slip(monkeypatch: pytest.MonkeyPa
 
 def test_a_backup_on_estimates_tells_the_estimator_its_speed(monkeypatch: pytest.MonkeyPatch) -> None:
     # u_trap seed 1 backs up once (15.6 s on) at 0.5 m/s from 1 m/s: the command names the
-    # speed, and the estimator takes it at the interval's start. Without that input the first
-    # reversing tick is predicted at the old speed and the speed sensor is gated until the
-    # re-sync: 0.3 m off (measured 2026-12-24: 0.026 m at most while reversing with the input).
+    # speed, and the estimator takes it at the interval's start; when the command stops
+    # naming it (25.2 s), the speed estimated before the backup. Without that input the first
+    # reversing tick, and the first tick after, are predicted at the old speed and the speed
+    # sensor is gated until the re-sync: 0.3 m off (measured 2026-12-24: 0.026 m at most
+    # while reversing and 0.009 m on the tick after with the input).
     from artveh_estimation.lockstep import EstimatorLoop
     from artveh_sim.arenas import make_arena
 
     data = make_arena("u_trap", 1).scenario
     data.update(sensors=shortened("circle_estimated")["sensors"], estimation="estimated", duration=30.0)
 
-    def reversing_errors() -> np.ndarray:
+    def backup_errors() -> tuple[np.ndarray, np.ndarray]:
+        """Position errors of the estimate [m] while reversing, and on the 3 ticks after."""
         run = run_core(parse_scenario(data))
         odom = {int(r[0]): r for r in run.columns["odom"]}
         err = np.array([(odom[int(e[0])][4], math.hypot(e[5] - odom[int(e[0])][1], e[6] - odom[int(e[0])][2]))
                         for e in run.columns["estimate"]])
-        assert np.any(err[:, 0] < 0.0), "no backup"
-        return err[err[:, 0] < 0.0, 1]
+        reversing = np.flatnonzero(err[:, 0] < 0.0)
+        assert len(reversing) and reversing[-1] + 3 < len(err), "no backup, or no end to it"
+        return err[reversing, 1], err[reversing[-1] + 1:reversing[-1] + 4, 1]
 
-    told = reversing_errors()
+    told, told_after = backup_errors()
     monkeypatch.setattr(EstimatorLoop, "_drive", lambda self, tick: None)
-    untold = reversing_errors()
+    untold, untold_after = backup_errors()
     assert float(np.max(told)) < 0.1 < 0.2 < float(np.max(untold))
+    assert float(np.max(told_after)) < 0.1 < 0.2 < float(np.max(untold_after))
 
 
 def test_an_estimate_the_graph_would_reject_stops_the_core_run(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -80,7 +80,9 @@ class EkfConfig:
             coupling itself moves with gamma.
         drive_speed_std: How closely the vehicle drives a commanded speed [m/s] (a backup's
             ``drive`` joint on the command, issue 14): the speed is set to it, with this std,
-            when the command starts or changes it (:meth:`SlipEkf.set_speed`).
+            when the command starts or changes it (:meth:`SlipEkf.set_speed`), and back to the
+            speed estimated before the backup when the command stops naming one
+            (:meth:`artveh_estimation.lockstep.EstimatorLoop.predict_to`).
         gate_probability: Chi-square gate: innovations beyond this quantile are rejected.
         resync_after: Consecutive rejections of one sensor after which it is fused anyway
             (with the covariance raised, see the module docstring), >= 1.

@@ -68,7 +68,7 @@ _TUNING = {
     "tau_alpha": "rear slip Gauss-Markov time constant [s]; <= 0: random walk",
     "rear_slip": "rear slip model: random_walk, or coupled (a residual about Paper C's coupling to gamma)",
     "q_alpha_coupled": "rear slip residual random walk of rear_slip coupled [rad^2/s]",
-    "drive_speed_std": "how closely the vehicle drives a commanded (backup) speed [m/s]",
+    "drive_speed_std": "how closely the vehicle drives a commanded (backup) speed, and its own after [m/s]",
     "gate_probability": "chi-square gate probability (innovations beyond are outliers)",
     "resync_after": "consecutive rejections of a sensor after which it is fused anyway",
     "max_step": "longest prediction step [s]",

@@ -14,7 +14,10 @@ to the vehicle's rate bound, as the plant does). A command that also names a spe
 starts or changes the commanded speed (:meth:`SlipEkf.set_speed`): the plant drives the
 period at it, and without the input the first tick of a backup was predicted at the old
 speed, the speed sensor gated as an outlier until the re-sync (0.3 m off). The end of a
-backup names no speed (the vehicle returns to its own), so the speed sensor alone tells it.
+backup names no speed: the vehicle returns to its own, which the filter takes to be the speed
+it estimated just before the backup took over (set the same way; without it the first tick
+after a backup was predicted at the reversing speed, 0.3 m off again). If the vehicle's own
+speed changed meanwhile, the speed sensor tells it as it tells any speed step.
 
 When tick k can be answered:
 
@@ -45,7 +48,7 @@ from artveh_model.params import VehicleParams
 
 from .ekf import EkfConfig, Estimate, SlipEkf
 from .measurements import Measurement
-from .process import N_STATE
+from .process import N_STATE, V
 
 __all__ = ["EstimatorLoop", "config_from_scenario", "prior_from_scenario"]
 
@@ -92,6 +95,7 @@ class EstimatorLoop:
         self.commands: dict[int, float] = {}
         self.drives: dict[int, float] = {}  # tick -> commanded speed [m/s] (backups)
         self._drive_tick: int | None = None  # the last tick whose drive was taken
+        self._own_speed: float | None = None  # the speed estimated before a backup took over [m/s]
         self._pending: list[Measurement] = []
         self._seen: set[tuple[str, int]] = set()
         self.late = 0
@@ -187,12 +191,17 @@ class EstimatorLoop:
             self.ekf.predict(t1, self._command(tick))
 
     def _drive(self, tick: int) -> None:
-        """At the start of tick ``tick``'s interval: set the speed to its commanded one when that
-        starts or changes a commanded speed (once per tick)."""
-        speed = self.drives.get(tick)
-        if speed is None or self._drive_tick == tick or self.ekf.stamp_ns != self.tick_ns(tick):
+        """At the start of tick ``tick``'s interval (once per tick): set the speed to its
+        commanded one when that starts or changes a commanded speed, and back to the vehicle's
+        own (the estimate before the backup) when a commanded speed ends."""
+        if self._drive_tick == tick or self.ekf.stamp_ns != self.tick_ns(tick):
             return
-        if self.drives.get(tick - 1) != speed:
+        speed, before = self.drives.get(tick), self.drives.get(tick - 1)
+        if speed is not None and before is None:
+            self._own_speed = float(self.ekf.state[V])
+        if speed is None and before is not None and self._own_speed is not None:
+            speed, self._own_speed = self._own_speed, None
+        if speed is not None and speed != before:
             self.ekf.set_speed(speed)
         self._drive_tick = tick
 
@@ -224,10 +233,10 @@ class EstimatorLoop:
         filter itself is advanced only in lockstep)."""
         if self.ekf.stamp_ns >= t_ns:
             return self.ekf.estimate(None, self.input_at(t_ns))
-        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._drive_tick
+        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._drive_tick, self._own_speed
         self.predict_to(t_ns)
         est = self.ekf.estimate(None, self.input_at(t_ns))
-        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._drive_tick = saved
+        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._drive_tick, self._own_speed = saved
         return est
 
     def _forget(self, t_ns: int) -> None:

@@ -19,7 +19,7 @@ from artveh_estimation.messages import (
     pose_measurement,
     speed_measurement,
 )
-from artveh_estimation.process import A, G
+from artveh_estimation.process import A, G, V
 from artveh_model.errors import ScenarioError
 from artveh_model.params import VehicleParams
 from artveh_model.scenario import parse_scenario
@@ -88,6 +88,25 @@ def test_each_interval_is_predicted_with_its_own_command_cut_to_the_rate_bound()
     lp.add_clock(2 * TS)
     assert lp.input_at(2 * TS) == pytest.approx(-0.15)
     assert lp.answer().state[G] == pytest.approx(0.1 + 0.1 * 0.2 - 0.15 * 0.2)
+
+
+def test_a_backup_sets_its_speed_and_its_end_returns_the_speed_held_before():
+    # Ticks 2-3 command -0.5 m/s, 4 -0.3 m/s, then none: the vehicle returns to its own speed.
+    cfg = EkfConfig(drive_speed_std=0.1)
+    lp = EstimatorLoop(P, cfg, np.array([0.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0]), TS, lambda _a, _b: [])
+    for k in range(8):
+        lp.add_command(k * TS, 0.0, {2: -0.5, 3: -0.5, 4: -0.3}.get(k))
+
+    def speed_after(tick: int) -> tuple[float, float]:
+        lp.predict_to(tick * TS + 1)  # just into the tick's interval
+        return float(lp.ekf.state[V]), float(lp.ekf.cov[V, V])
+
+    assert speed_after(1)[0] == pytest.approx(1.2)
+    for tick, want in ((2, -0.5), (3, -0.5), (4, -0.3), (5, 1.2), (6, 1.2)):
+        v, var = speed_after(tick)
+        assert v == pytest.approx(want), tick
+    # Set at each change with the drive's std (grown by q_speed over 1 ns), held in between.
+    assert speed_after(7)[1] > var > cfg.drive_speed_std ** 2
 
 
 def test_realtime_answers_on_the_clock_and_fuses_a_late_reading_at_its_stamp():

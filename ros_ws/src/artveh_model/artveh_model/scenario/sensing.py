@@ -210,7 +210,8 @@ class EstimatorTuning(_Model):
                                           description="rear slip residual random walk of rear_slip: coupled [rad^2/s]")
     drive_speed_std: float | None = Field(None, gt=0, le=MAX_NOISE,
                                           description="how closely the vehicle drives a commanded (backup) speed "
-                                          "[m/s]: the estimator's speed is set to it with this std")
+                                          "[m/s]: the estimator's speed is set to it with this std, and "
+                                          "back to the speed before the backup when it ends")
     gate_probability: float | None = Field(None, gt=0, lt=1,
                                            description="chi-square gate quantile (innovations beyond are outliers)")
     resync_after: int | None = Field(None, ge=1, le=1000,
