@@ -20,8 +20,9 @@ dropped for 10 s mid-run (600-610 s).
 
 --set KEY=VALUE (repeatable) changes a dotted key of ``circle_estimated`` for every run, as a
 sweep's ``set`` does: ``--set estimator.rear_slip=coupled --set estimator.q_alpha_coupled=1e-5``, or
-the vehicle's ``--set slip.rear=0.0`` (the sensors stay the suite above; ``--position-std``
-sets the pose sensor's std). A key or value the scenario refuses is a one-line error, exit 2.
+the vehicle's ``--set slip.rear=0.0``, or a sensor's ``--set sensors.pose.rate=20`` (every run
+takes its sensors from the scenario so set; ``--position-std`` is short for ``--set
+sensors.pose.position_std=M``). A key or value the scenario refuses is a one-line error, exit 2.
 
 --pose-std-sweep M [M ...] prints how the tracking on estimates depends on the pose sensor's
 position std (the same 1200 s run, the other sensors unchanged): RMS e_d with the estimated
@@ -35,18 +36,19 @@ import argparse
 import gc
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from artveh_estimation.closed_loop import reference_suite, simulate
+from artveh_estimation.closed_loop import simulate
 from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
 from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
 from artveh_estimation.measurements import Measurement, from_reading
 from artveh_estimation.process import A, B
 from artveh_model.scenario import parse_scenario
 from artveh_model.stamps import tick_stamp_ns
-from artveh_sim.sensors import SensorSuite, TrueState
+from artveh_sim.sensors import Dropout, SensorSuite, TrueState
 
 ROOT = Path(__file__).resolve().parent.parent
 # The Paper C circle under fidelity extended with the README's sensors (paper_c_circle_switching
@@ -88,8 +90,21 @@ def load(sets: list[str]):  # noqa: ANN201 - artveh_model.scenario.Scenario
         raise ValueError(f"--set: {exc}") from None
 
 
-def bench_updates(duration: float, repeat: int, position_std: float, sc) -> dict:  # noqa: ANN001 - Scenario
-    rec = Recording(reference_suite(position_std=position_std))
+def suite_of(sc, position_std: float | None = None, drop: str | None = None) -> SensorSuite:  # noqa: ANN001 - Scenario
+    """The scenario's sensors as the plant builds them, the pose sensor's position std [m]
+    replaced by ``position_std`` if given, and the sensor ``drop`` also lost during
+    :data:`DROP_WINDOW`."""
+    step_ns = tick_stamp_ns(1, sc.sim_step)
+    configs = {k: s.config for k, s in SensorSuite.from_section(sc.sensors, sc.seed, step_ns).sensors.items()}
+    if position_std is not None:
+        configs["pose"] = replace(configs["pose"], position_std=position_std)
+    if drop is not None:
+        configs[drop] = replace(configs[drop], dropouts=configs[drop].dropouts + (Dropout(*DROP_WINDOW),))
+    return SensorSuite.from_configs(configs, step_ns)
+
+
+def bench_updates(duration: float, repeat: int, sc) -> dict:  # noqa: ANN001 - Scenario
+    rec = Recording(suite_of(sc))
     run = simulate(sc, rec, pose="estimated", slip="estimated", duration=duration)
     period = tick_stamp_ns(1, sc.control_period)
     readings = sorted(rec.readings, key=lambda m: m.order)
@@ -155,25 +170,24 @@ def row(sc, name: str, pose: str, slip: str, suite: SensorSuite) -> dict:  # noq
     }
 
 
-def closed_loop_table(position_std: float, sc) -> list[dict]:  # noqa: ANN001 - Scenario
-    rows = [row(sc, "truth", "truth", "truth", reference_suite(position_std=position_std)),
-            row(sc, "estimated pose, true slip", "estimated", "truth", reference_suite(position_std=position_std)),
-            row(sc, "estimated", "estimated", "estimated", reference_suite(position_std=position_std)),
-            row(sc, "no slip information", "truth", "none", reference_suite(position_std=position_std)),
-            row(sc, "estimated pose, no slip", "estimated", "none", reference_suite(position_std=position_std))]
-    for kind in ("pose", "articulation", "speed", "gyro"):
-        rows.append(row(sc, f"estimated, {kind} lost 600-610 s", "estimated", "estimated",
-                        reference_suite(position_std=position_std, drop=kind, window=DROP_WINDOW)))
+def closed_loop_table(sc) -> list[dict]:  # noqa: ANN001 - Scenario
+    rows = [row(sc, "truth", "truth", "truth", suite_of(sc)),
+            row(sc, "estimated pose, true slip", "estimated", "truth", suite_of(sc)),
+            row(sc, "estimated", "estimated", "estimated", suite_of(sc)),
+            row(sc, "no slip information", "truth", "none", suite_of(sc)),
+            row(sc, "estimated pose, no slip", "estimated", "none", suite_of(sc))]
+    for kind in [k for k in ("pose", "articulation", "speed", "gyro") if k in suite_of(sc).sensors]:
+        rows.append(row(sc, f"estimated, {kind} lost 600-610 s", "estimated", "estimated", suite_of(sc, drop=kind)))
     return rows
 
 
 def pose_std_sweep(stds: list[float], sc) -> dict:  # noqa: ANN001 - Scenario
     """RMS e_d on estimates against the pose sensor's position std (1200 s Paper C runs)."""
-    truth = simulate(sc, reference_suite(), pose="truth", slip="truth").rms_ed
+    truth = simulate(sc, suite_of(sc), pose="truth", slip="truth").rms_ed
     rows = []
     for std in stds:
-        est_pose = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="truth")
-        est = simulate(sc, reference_suite(position_std=std), pose="estimated", slip="estimated")
+        est_pose = simulate(sc, suite_of(sc, std), pose="estimated", slip="truth")
+        est = simulate(sc, suite_of(sc, std), pose="estimated", slip="estimated")
         p1_err = rms_after(est.t, np.hypot(est.error[:, 0], est.error[:, 1]), 10.0)
         rows.append({"position_std_m": std, "rms_ed_estimated_pose_true_slip_m": est_pose.rms_ed,
                      "rms_ed_estimated_m": est.rms_ed, "p1_rms_error_m": p1_err, "ratio_to_truth": est.rms_ed / truth,
@@ -185,24 +199,27 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[1])
     ap.add_argument("--duration", type=float, default=300.0, help="recorded closed-loop time [s] (default 300)")
     ap.add_argument("--repeat", type=int, default=5, help="replays; the best time per measurement is kept")
-    ap.add_argument("--position-std", type=float, default=0.02, help="pose sensor position std [m] (default 0.02)")
+    ap.add_argument("--position-std", type=float, metavar="M",
+                    help="pose sensor position std [m] (default: the scenario's, 0.02)")
     ap.add_argument("--closed-loop", action="store_true", help="also print the acceptance table (1200 s runs)")
     ap.add_argument("--pose-std-sweep", type=float, nargs="+", metavar="M",
                     help="also print RMS e_d on estimates for each pose sensor position std [m] (1200 s runs)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
                     help="a dotted key of circle_estimated for every run (repeatable), e.g. "
-                         "estimator.rear_slip=coupled or slip.rear=0.0")
+                         "estimator.rear_slip=coupled, slip.rear=0.0 or sensors.pose.rate=20")
     ap.add_argument("--json", type=Path, help="write the numbers to this file")
     a = ap.parse_args()
     if a.pose_std_sweep and min(a.pose_std_sweep) <= 0.0:
         ap.error("--pose-std-sweep: every std must be > 0 m")
+    if a.position_std is not None:
+        a.sets.append(f"sensors.pose.position_std={a.position_std}")
     try:
         sc = load(a.sets)
     except ValueError as exc:
         ap.error(str(exc))
     if a.sets:
         print(f"circle_estimated with {', '.join(a.sets)}")
-    res: dict = {"updates": bench_updates(a.duration, a.repeat, a.position_std, sc), "set": a.sets}
+    res: dict = {"updates": bench_updates(a.duration, a.repeat, sc), "set": a.sets}
     print(f"EKF work per measurement (prediction to its stamp + update), best of {a.repeat}, "
           f"{a.duration:.0f} s of the Paper C closed loop:")
     print(f"{'sensor':<14}{'count':>7}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'cpu p50':>9}{'cpu p99':>9}")
@@ -216,9 +233,10 @@ def main() -> None:
     verdict = "met" if res["updates"]["all"]["p99_ms"] <= 0.5 else "MISSED"
     print(f"target p99 <= 0.5 ms per measurement: {verdict}")
     if a.closed_loop:
-        rows = closed_loop_table(a.position_std, sc)
+        rows = closed_loop_table(sc)
         res["closed_loop"] = rows
-        print(f"\nPaper C circle, 1200 s, pose sensor std {a.position_std} m (RMS after the first 10 s; settling "
+        print(f"\nPaper C circle, 1200 s, pose sensor std {suite_of(sc).config('pose').position_std} m "
+              "(RMS after the first 10 s; settling "
               "= |beta error| <= band for 2 s):")
         print(f"{'run':<36}{'RMS e_d':>9}{'beta RMS':>9}{'alpha RMS':>10}{'settle.02':>10}{'settle.01':>10}"
               f"{'2s beta':>8}{'2s alpha':>9}{'NEES':>6}{'sd_b max':>9}{'gated':>6}{'resync':>7}{'finite':>7}")
