@@ -17,7 +17,8 @@ speed, the speed sensor gated as an outlier until the re-sync (0.3 m off). The e
 backup names no speed: the vehicle returns to its own, which the filter takes to be the speed
 it estimated just before the backup took over (set the same way; without it the first tick
 after a backup was predicted at the reversing speed, 0.3 m off again). If the vehicle's own
-speed changed meanwhile, the speed sensor tells it as it tells any speed step.
+speed changed meanwhile, the speed sensor tells it as it tells any speed step. Only a
+command that has come ends a backup (in realtime a reading can come before its tick's command).
 
 When tick k can be answered:
 
@@ -197,10 +198,13 @@ class EstimatorLoop:
         if self._drive_tick == tick or self.ekf.stamp_ns != self.tick_ns(tick):
             return
         speed, before = self.drives.get(tick), self.drives.get(tick - 1)
-        if speed is not None and before is None:
+        if speed is not None and before is None:  # a backup starts
             self._own_speed = float(self.ekf.state[V])
-        if speed is None and before is not None and self._own_speed is not None:
-            speed, self._own_speed = self._own_speed, None
+        elif speed is None and tick in self.commands:  # a command that names no speed (realtime:
+            # one not yet come says nothing): the vehicle drives its own
+            if before is not None and self._own_speed is not None:
+                speed = self._own_speed
+            self._own_speed = None
         if speed is not None and speed != before:
             self.ekf.set_speed(speed)
         self._drive_tick = tick

@@ -109,6 +109,20 @@ def test_a_backup_sets_its_speed_and_its_end_returns_the_speed_held_before():
     assert speed_after(7)[1] > var > cfg.drive_speed_std ** 2
 
 
+def test_a_command_not_yet_come_does_not_end_a_backup():
+    # Realtime: a reading past tick 3's start comes before tick 3's command; the filter must
+    # not take the missing command for the end of the backup (the vehicle may still reverse).
+    lp = EstimatorLoop(P, EkfConfig(), np.array([0.0, 0.0, 0.0, 0.0, 1.2, 0.0, 0.0]), TS, None)
+    for k in range(3):
+        lp.add_command(k * TS, 0.0, -0.5 if k == 2 else None)
+    lp.predict_to(3 * TS + 1)
+    assert lp.ekf.state[V] == pytest.approx(-0.5)
+    lp.add_command(3 * TS, 0.0, -0.5)
+    lp.add_command(4 * TS, 0.0)  # the backup's end, on time
+    lp.predict_to(4 * TS + 1)
+    assert lp.ekf.state[V] == pytest.approx(1.2)
+
+
 def test_realtime_answers_on_the_clock_and_fuses_a_late_reading_at_its_stamp():
     lp = loop(expected=False)
     lp.add_measurement(pose(0))
