@@ -217,6 +217,8 @@ def main() -> None:
         sc = load(a.sets)
     except ValueError as exc:
         ap.error(str(exc))
+    if a.pose_std_sweep and "pose" not in suite_of(sc).sensors:
+        ap.error("--pose-std-sweep: the scenario so set has no pose sensor")
     if a.sets:
         print(f"circle_estimated with {', '.join(a.sets)}")
     res: dict = {"updates": bench_updates(a.duration, a.repeat, sc), "set": a.sets}
