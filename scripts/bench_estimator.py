@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """bench_estimator.py [--duration S] [--repeat N] [--position-std M] [--closed-loop]
-                    [--pose-std-sweep M ...] [--set KEY=VALUE ...] [--json FILE]
+                    [--pose-std-sweep M ...] [--set KEY=VALUE ...] [--latency KIND=S ...]
+                    [--reorder-window S] [--json FILE]
 
 Update-time benchmark of the slip EKF (artveh_estimation.ekf): records the sensor readings
 and commands of the ROS-free closed loop of the shipped ``circle_estimated`` (the Paper C
@@ -24,6 +25,12 @@ the vehicle's ``--set slip.rear=0.0``, or a sensor's ``--set sensors.pose.rate=2
 takes its sensors from the scenario so set; ``--position-std`` is short for ``--set
 sensors.pose.position_std=M``). A key or value the scenario refuses is a one-line error, exit 2.
 
+--latency KIND=S (repeatable) times a realtime estimator (``lockstep`` false) whose KIND
+readings come S seconds late, after later readings of other sensors, against the same
+readings in order, with ``--reorder-window`` (default 0.5 s, the node's): the per-tick answer
+(the rewinds included), how many readings were reordered or dropped, and whether the filter
+ends the same bit for bit.
+
 --pose-std-sweep M [M ...] prints how the tracking on estimates depends on the pose sensor's
 position std (the same 1200 s run, the other sensors unchanged): RMS e_d with the estimated
 pose and true slip, with both estimated, the estimated P1's RMS error, and the ratio to the
@@ -35,39 +42,26 @@ import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-ex
 import argparse
 import gc
 import json
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from artveh_estimation.closed_loop import simulate
+from artveh_estimation.closed_loop import RecordingSuite, replay_realtime, simulate
 from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
 from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
-from artveh_estimation.measurements import Measurement, from_reading
 from artveh_estimation.process import A, B
 from artveh_model.scenario import parse_scenario
 from artveh_model.stamps import tick_stamp_ns
-from artveh_sim.sensors import Dropout, SensorSuite, TrueState
+from artveh_sim.sensors import Dropout, SensorSuite
 
 ROOT = Path(__file__).resolve().parent.parent
 # The Paper C circle under fidelity extended with the README's sensors (paper_c_circle_switching
 # itself is on the thesis as written, whose MPC does not use the slip it is given).
 SCENARIO = ROOT / "ros_ws" / "src" / "artveh_sim" / "scenarios" / "circle_estimated.yaml"
 DROP_WINDOW = (600.0, 610.0)
-
-
-class Recording(SensorSuite):
-    """A suite that keeps every reading it gives."""
-
-    def __init__(self, suite: SensorSuite) -> None:
-        super().__init__(suite.sensors.values())
-        self.readings: list[Measurement] = []
-
-    def sample(self, truth: TrueState):  # noqa: ANN201 - SensorSuite.sample
-        out = super().sample(truth)
-        self.readings.extend(from_reading(r) for r in out)
-        return out
 
 
 def load(sets: list[str]):  # noqa: ANN201 - artveh_model.scenario.Scenario
@@ -103,11 +97,16 @@ def suite_of(sc, position_std: float | None = None, drop: str | None = None) -> 
     return SensorSuite.from_configs(configs, step_ns)
 
 
-def bench_updates(duration: float, repeat: int, sc) -> dict:  # noqa: ANN001 - Scenario
-    rec = Recording(suite_of(sc))
+def record(sc, duration: float):  # noqa: ANN001, ANN201 - Scenario; (readings, EstimationRun)
+    """The readings (in stamp order) and the run of the closed loop on estimates."""
+    rec = RecordingSuite(suite_of(sc))
     run = simulate(sc, rec, pose="estimated", slip="estimated", duration=duration)
+    return sorted(rec.readings, key=lambda m: m.order), run
+
+
+def bench_updates(duration: float, repeat: int, sc) -> dict:  # noqa: ANN001 - Scenario
+    readings, run = record(sc, duration)
     period = tick_stamp_ns(1, sc.control_period)
-    readings = sorted(rec.readings, key=lambda m: m.order)
     n = len(readings)
     wall = np.full(n, np.inf)
     cpu = np.full(n, np.inf)
@@ -145,6 +144,33 @@ def bench_updates(duration: float, repeat: int, sc) -> dict:  # noqa: ANN001 - S
     tw = tick_wall[np.isfinite(tick_wall)] / 1e6
     out["tick_answer"] = {"count": int(tw.size), "p50_ms": float(np.percentile(tw, 50)),
                           "p99_ms": float(np.percentile(tw, 99)), "max_ms": float(tw.max())}
+    return out
+
+
+def bench_reorder(duration: float, repeat: int, sc, delay_ns: dict[str, int], window_ns: int) -> dict:  # noqa: ANN001
+    """A realtime estimator fed the recorded readings in stamp order (without and with the
+    reorder window: its snapshots' cost) and with each kind's latency ``delay_ns``: per-tick
+    answer time (the rewinds included), best of ``repeat``."""
+    readings, run = record(sc, duration)
+    period = tick_stamp_ns(1, sc.control_period)
+    args = (sc.vehicle_params(), config_from_scenario(sc), prior_from_scenario(sc), period, readings, run.u)
+    out: dict = {}
+    loops = {}
+    for name, delay, window in (("no window", {}, 0), ("in order", {}, window_ns), ("late", delay_ns, window_ns)):
+        best = None
+        for _ in range(repeat):
+            times: list[int] = []
+            loops[name] = replay_realtime(*args, delay, window, times)
+            best = np.array(times) if best is None else np.minimum(best, times)
+        assert best is not None
+        ms = best / 1e6
+        lp = loops[name]
+        out[name] = {"p50_ms": float(np.percentile(ms, 50)), "p99_ms": float(np.percentile(ms, 99)),
+                     "max_ms": float(ms.max()), "total_ms": float(ms.sum()), "reordered": lp.reordered,
+                     "late": lp.late}
+    same = (np.array_equal(loops["late"].ekf.state, loops["in order"].ekf.state)
+            and np.array_equal(loops["late"].ekf.cov, loops["in order"].ekf.cov))
+    out["same_filter"] = bool(same)
     return out
 
 
@@ -207,10 +233,27 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
                     help="a dotted key of circle_estimated for every run (repeatable), e.g. "
                          "estimator.rear_slip=coupled, slip.rear=0.0 or sensors.pose.rate=20")
+    ap.add_argument("--latency", action="append", default=[], metavar="KIND=S",
+                    help="also time a realtime estimator whose KIND readings (pose, articulation, speed, gyro) "
+                         "come S seconds late (repeatable), against the same readings in order")
+    ap.add_argument("--reorder-window", type=float, default=0.5, metavar="S",
+                    help="the realtime estimator's reorder_window [s] for --latency (default 0.5)")
     ap.add_argument("--json", type=Path, help="write the numbers to this file")
     a = ap.parse_args()
     if a.pose_std_sweep and min(a.pose_std_sweep) <= 0.0:
         ap.error("--pose-std-sweep: every std must be > 0 m")
+    delay_ns: dict[str, int] = {}
+    for item in a.latency:
+        kind, _, value = item.partition("=")
+        try:
+            seconds = float(value)
+        except ValueError:
+            seconds = math.nan
+        if kind not in ("pose", "articulation", "speed", "gyro") or not 0.0 <= seconds <= 10.0:
+            ap.error(f"--latency {item!r}: want KIND=S, KIND one of pose, articulation, speed, gyro, 0 <= S <= 10")
+        delay_ns[kind] = round(seconds * 1e9)
+    if not 0.0 <= a.reorder_window <= 10.0:
+        ap.error(f"--reorder-window: want 0 <= S <= 10, got {a.reorder_window}")
     if a.position_std is not None:
         a.sets.append(f"sensors.pose.position_std={a.position_std}")
     try:
@@ -234,6 +277,21 @@ def main() -> None:
     print(f"{'tick answer':<14}{t['count']:>7}{t['p50_ms']:>9.4f}{t['p99_ms']:>9.4f}{t['max_ms']:>9.4f}")
     verdict = "met" if res["updates"]["all"]["p99_ms"] <= 0.5 else "MISSED"
     print(f"target p99 <= 0.5 ms per measurement: {verdict}")
+    if delay_ns:
+        r = bench_reorder(a.duration, a.repeat, sc, delay_ns, round(a.reorder_window * 1e9))
+        res["reorder"] = r
+        lat = ", ".join(f"{k} {v / 1e9:g} s" for k, v in delay_ns.items())
+        print(f"\nRealtime estimator, per-tick answer (rewinds included), best of {a.repeat}: readings in order "
+              f"against {lat} late, reorder_window {a.reorder_window:g} s:")
+        print("(no window: the readings in order, reorder_window 0, no snapshots)")
+        print(f"{'readings':<10}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'total ms':>10}{'reordered':>10}{'late':>6}")
+        for name in ("no window", "in order", "late"):
+            t = r[name]
+            print(f"{name:<10}{t['p50_ms']:>9.4f}{t['p99_ms']:>9.4f}{t['max_ms']:>9.4f}{t['total_ms']:>10.1f}"
+                  f"{t['reordered']:>10}{t['late']:>6}")
+        print(f"total time in order / no window: {r['in order']['total_ms'] / r['no window']['total_ms']:.2f}x, "
+              f"late / in order: {r['late']['total_ms'] / r['in order']['total_ms']:.2f}x; the filter "
+              f"at the end {'the same bit for bit' if r['same_filter'] else 'DIFFERENT'}")
     if a.closed_loop:
         rows = closed_loop_table(sc)
         res["closed_loop"] = rows

@@ -27,7 +27,8 @@ command source (the tests drive it open loop).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +46,7 @@ from artveh_sim.sensors import (
     Dropout,
     GyroConfig,
     PoseSensorConfig,
+    Reading,
     SensorSuite,
     SpeedSensorConfig,
     TrueState,
@@ -52,10 +54,11 @@ from artveh_sim.sensors import (
 
 from .ekf import EkfConfig, Estimate
 from .lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
-from .measurements import from_reading
+from .measurements import Measurement, from_reading
 from .process import N_STATE
 
-__all__ = ["POSE_SOURCES", "SLIP_SOURCES", "Command", "EstimationRun", "reference_suite", "run_sensed", "simulate"]
+__all__ = ["POSE_SOURCES", "SLIP_SOURCES", "Command", "EstimationRun", "RecordingSuite", "reference_suite",
+           "replay_realtime", "run_sensed", "simulate"]
 
 POSE_SOURCES = ("truth", "estimated")
 SLIP_SOURCES = ("truth", "estimated", "none")
@@ -85,6 +88,19 @@ def reference_suite(noise: float = 1.0, position_std: float = 0.02, drop: str | 
         "speed": SpeedSensorConfig(std=0.05 * noise, seed=seed + 2, dropouts=lost("speed")),
         "gyro": GyroConfig(std=0.005 * noise, seed=seed + 3, dropouts=lost("gyro")),
     }, sim_step_ns)
+
+
+class RecordingSuite(SensorSuite):
+    """A suite that keeps every reading it gives, as the estimator's measurements (``readings``)."""
+
+    def __init__(self, suite: SensorSuite) -> None:
+        super().__init__(suite.sensors.values())
+        self.readings: list[Measurement] = []
+
+    def sample(self, truth: TrueState) -> list[Reading]:
+        out = super().sample(truth)
+        self.readings.extend(from_reading(r) for r in out)
+        return out
 
 
 Command = Callable[[float, TrueState, Estimate], tuple[float, int]]
@@ -209,6 +225,32 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
                 "late": loop.late, "duplicates": loop.duplicates}
     empty = np.zeros(0)
     return EstimationRun(rec_t, rec_truth, rec_est, rec_cov, rec_u, rec_mode, counters, empty, empty)
+
+
+def replay_realtime(p: VehicleParams, config: EkfConfig, prior: NDArray[np.float64], period_ns: int,
+                    readings: list[Measurement], u: Sequence[float], delay_ns: dict[str, int] | None = None,
+                    reorder_window_ns: int = 0, answer_ns: list[int] | None = None) -> EstimatorLoop:
+    """Recorded readings and commands into a realtime loop (``expected`` None), tick by tick
+    as the node gets them: a reading when it comes (its stamp plus its kind's ``delay_ns``,
+    a sensor's latency), tick k's command after tick k's answer; answered once more after
+    the last tick. ``answer_ns`` collects each answer's wall time [ns] (perf_counter).
+    Returns the loop (its filter has every reading fused that was not dropped)."""
+    delay = delay_ns or {}
+    loop = EstimatorLoop(p, config, prior, period_ns, None, reorder_window_ns)
+    queue = sorted(readings, key=lambda m: (m.stamp_ns + delay.get(m.kind, 0), m.order))
+    i = 0
+    for k in range(len(u) + 2):
+        while i < len(queue) and queue[i].stamp_ns + delay.get(queue[i].kind, 0) <= k * period_ns:
+            loop.add_measurement(queue[i])
+            i += 1
+        loop.add_clock(k * period_ns)
+        t0 = time.perf_counter_ns()
+        loop.answer()
+        if answer_ns is not None:
+            answer_ns.append(time.perf_counter_ns() - t0)
+        if k < len(u):
+            loop.add_command(k * period_ns, float(u[k]))
+    return loop
 
 
 def simulate(scenario, sensors: SensorSuite, pose: str = "estimated", slip: str = "estimated",  # noqa: ANN001

@@ -37,7 +37,7 @@ Robustness, in order of the update:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,7 +50,7 @@ from artveh_model.stamps import NS_PER_S
 from .measurements import KINDS, Measurement, observe, residual
 from .process import N_STATE, A, B, G, V, jacobian, predict_mean, transition, yaw_rate, yaw_rate_gradient
 
-__all__ = ["REAR_SLIP_MODELS", "EkfConfig", "Estimate", "UpdateOutcome", "SlipEkf"]
+__all__ = ["REAR_SLIP_MODELS", "EkfConfig", "Estimate", "FilterSnapshot", "UpdateOutcome", "SlipEkf"]
 
 #: Values of :attr:`EkfConfig.rear_slip`.
 REAR_SLIP_MODELS = ("random_walk", "coupled")
@@ -212,6 +212,19 @@ class _Counters:
     per_kind_updates: dict[str, int] = field(default_factory=lambda: dict.fromkeys(KINDS, 0))
 
 
+@dataclass(frozen=True)
+class FilterSnapshot:
+    """The filter's changing parts at one time (:meth:`SlipEkf.snapshot`)."""
+
+    state: NDArray[np.float64]
+    cov: NDArray[np.float64]
+    stamp_ns: int
+    counters: _Counters
+    rejected_in_row: dict[str, int]
+    last_fused_ns: dict[str, int]
+    first_rejected_ns: dict[str, int]
+
+
 class SlipEkf:
     """The filter: :meth:`predict` to a time with the input held, :meth:`update` with a measurement.
 
@@ -243,6 +256,21 @@ class SlipEkf:
         self._last_fused_ns: dict[str, int] = dict.fromkeys(KINDS, self.stamp_ns)
         self._first_rejected_ns: dict[str, int] = dict.fromkeys(KINDS, self.stamp_ns)
         self._hygiene(self.state, self.cov)
+
+    def snapshot(self) -> FilterSnapshot:
+        """Everything a later :meth:`predict` or :meth:`update` changes, for :meth:`restore`."""
+        c = self.counters
+        return FilterSnapshot(self.state.copy(), self.cov.copy(), self.stamp_ns,
+                              replace(c, per_kind_updates=dict(c.per_kind_updates)), dict(self._rejected_in_row),
+                              dict(self._last_fused_ns), dict(self._first_rejected_ns))
+
+    def restore(self, snap: FilterSnapshot) -> None:
+        """Back to a :meth:`snapshot` (which stays usable)."""
+        self.state, self.cov, self.stamp_ns = snap.state.copy(), snap.cov.copy(), snap.stamp_ns
+        self.counters = replace(snap.counters, per_kind_updates=dict(snap.counters.per_kind_updates))
+        self._rejected_in_row = dict(snap.rejected_in_row)
+        self._last_fused_ns = dict(snap.last_fused_ns)
+        self._first_rejected_ns = dict(snap.first_rejected_ns)
 
     # ------------------------------------------------------------------ prediction
 

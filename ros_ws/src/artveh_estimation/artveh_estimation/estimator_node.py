@@ -23,7 +23,8 @@ command the vehicle holds) and ``/clock``; publishes, stamped with the tick it a
 
 When a tick is answered: see :mod:`artveh_estimation.lockstep` (lockstep: once every reading
 the scenario's sensors give for the tick has come, so runs are deterministic; a /clock of an
-answered tick, i.e. a re-published tick, re-publishes that answer).
+answered tick, i.e. a re-published tick, re-publishes that answer; realtime: on each /clock,
+a reading that comes after later ones fused in stamp order within ``reorder_window``).
 """
 from __future__ import annotations
 
@@ -87,6 +88,13 @@ class EstimatorNode(ArtvehNode):
                            "(deterministic); false: answer on each /clock tick with what has arrived.")
         self.stale_after = float(declare(self, "stale_after", 1.0,
                                          "A sensor not fused for longer than this is reported lost [s]."))
+        reorder_window = float(declare(
+            self, "reorder_window", 0.5,
+            "Realtime (lockstep false): how late a reading may come, after later ones, and still be fused "
+            "in stamp order (the filter rewinds and fuses again what came after it) [s]; 0: one older than "
+            "the filter's time is dropped."))
+        if not (math.isfinite(reorder_window) and 0.0 <= reorder_window <= 10.0):
+            raise ArtvehError(f"reorder_window must be in [0, 10] s, got {reorder_window!r}")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         scenario = load_scenario(path)
@@ -119,7 +127,7 @@ class EstimatorNode(ArtvehNode):
         self.sensor_kinds = list(suite.sensors)
         self.period_ns = tick_stamp_ns(1, scenario.control_period)
         self.loop = EstimatorLoop(self.params, config, prior_from_scenario(scenario), self.period_ns,
-                                  suite.expected if lockstep else None)
+                                  suite.expected if lockstep else None, round(reorder_window * NS_PER_S))
         self._cached: list[tuple[object, object]] = []
         self._tick_cpu = 0.0
 
@@ -241,7 +249,8 @@ class EstimatorNode(ArtvehNode):
         level = DiagnosticStatus.WARN if lost else DiagnosticStatus.OK
         return diagnostic_array_cdr(stamp, ESTIMATOR, {
             "tick": loop.last_answer_tick, "updates": c.updates, "gated": c.gated, "resyncs": c.resyncs,
-            "faults": c.faults, "late": loop.late, "duplicates": loop.duplicates, "rejected_inputs": self.rejected,
+            "faults": c.faults, "late": loop.late, "reordered": loop.reordered, "duplicates": loop.duplicates,
+            "rejected_inputs": self.rejected,
             "sigma_beta": est.std(B), "sigma_alpha": est.std(A),
             "sigma_position": math.sqrt(max(0.5 * (est.cov[X, X] + est.cov[Y, Y]), 0.0)),
             "lost": ",".join(lost), "cpu_ms": self._tick_cpu * 1e3,

@@ -34,12 +34,18 @@ When tick k can be answered:
   measurement (a reading that comes late is still fused at its own stamp).
 
 A measurement older than the filter's time, or a (kind, stamp) seen before (a re-published
-tick), is not fused again (counted in ``late`` and ``duplicates``).
+tick), is not fused again (counted in ``late`` and ``duplicates``). In realtime a reading
+can come after later ones (a GNSS fix with its latency after the gyro's readings of the
+same interval): within ``reorder_window`` of the filter's time it is fused in stamp order
+all the same: the next answer rewinds the filter to its last snapshot before the reading
+and fuses again, in stamp order, that reading and every one fused after it (counted in
+``reordered``), so the filter ends where it would have been with the readings in order.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -47,7 +53,7 @@ from numpy.typing import NDArray
 
 from artveh_model.params import VehicleParams
 
-from .ekf import EkfConfig, Estimate, SlipEkf
+from .ekf import EkfConfig, Estimate, FilterSnapshot, SlipEkf
 from .measurements import Measurement
 from .process import N_STATE, V
 
@@ -74,6 +80,15 @@ def config_from_scenario(scenario, **overrides: Any) -> EkfConfig:  # noqa: ANN0
     return EkfConfig(**{**given, **overrides})
 
 
+@dataclass(frozen=True)
+class _Snapshot:
+    """The loop's filter and its speed inputs' memory at one time."""
+
+    ekf: FilterSnapshot
+    drive_tick: int | None
+    own_speed: float | None
+
+
 class EstimatorLoop:
     """Ticks, commands and measurements in; one estimate per tick out.
 
@@ -83,10 +98,12 @@ class EstimatorLoop:
         prior: Prior mean ``[x1, y1, theta1, gamma, v, beta, alpha]`` at t = 0.
         period_ns: Control period [ns] (tick k at ``k * period_ns``).
         expected: Lockstep's list of readings per tick (module docstring); None: realtime.
+        reorder_window_ns: Realtime: how late [ns] a reading may come and still be fused in
+            stamp order (module docstring); 0: one older than the filter's time is dropped.
     """
 
     def __init__(self, p: VehicleParams, config: EkfConfig, prior: NDArray[np.float64], period_ns: int,
-                 expected: Expected | None = None) -> None:
+                 expected: Expected | None = None, reorder_window_ns: int = 0) -> None:
         self.params = p
         self.ekf = SlipEkf(p, config, prior, 0)
         self.period_ns = int(period_ns)
@@ -101,6 +118,11 @@ class EstimatorLoop:
         self._seen: set[tuple[str, int]] = set()
         self.late = 0
         self.duplicates = 0
+        self.reordered = 0
+        self.reorder_window_ns = int(reorder_window_ns) if expected is None else 0
+        # Realtime, within the window: each fused measurement with the loop as it was before it.
+        self._history: list[tuple[Measurement, _Snapshot]] = []
+        self._rewind: tuple[int, int] | None = None  # order of the earliest reading to fuse again
         self.last_answer: Estimate | None = None
         self.last_answer_tick = -1
         self.last_fused: dict[str, int] = {}  # kind -> stamp of its last fused measurement [ns]
@@ -130,7 +152,15 @@ class EstimatorLoop:
         if key in self._seen or (self.expected is not None and m.stamp_ns <= self._answered_ns()):
             self.duplicates += 1
             return False
-        if m.stamp_ns < self.ekf.stamp_ns:
+        if self._history and m.order < self._history[-1][0].order:  # realtime, within a window
+            # (a reading of the last fused stamp too: the fusion order at one stamp is fixed)
+            if not (self._history[0][1].ekf.stamp_ns <= m.stamp_ns
+                    and self.ekf.stamp_ns - m.stamp_ns <= self.reorder_window_ns):
+                self.late += 1
+                return False
+            self.reordered += 1
+            self._rewind = m.order if self._rewind is None else min(self._rewind, m.order)
+        elif m.stamp_ns < self.ekf.stamp_ns:
             self.late += 1
             return False
         self._seen.add(key)
@@ -214,12 +244,16 @@ class EstimatorLoop:
         stamp order, and return the estimate at the tick."""
         k = self.next_tick
         t_k = self.tick_ns(k)
+        if self._rewind is not None:
+            self._rewind_to(self._rewind)
         due = sorted((m for m in self._pending if m.stamp_ns <= t_k), key=lambda m: m.order)
         self._pending = [m for m in self._pending if m.stamp_ns > t_k]
         for m in due:
             if m.stamp_ns < self.ekf.stamp_ns:
                 self.late += 1
                 continue
+            if self.reorder_window_ns:
+                self._history.append((m, self._snapshot()))
             self.predict_to(m.stamp_ns)
             outcome = self.ekf.update(m, self.input_at(m.stamp_ns))
             if outcome.accepted:
@@ -237,22 +271,43 @@ class EstimatorLoop:
         filter itself is advanced only in lockstep)."""
         if self.ekf.stamp_ns >= t_ns:
             return self.ekf.estimate(None, self.input_at(t_ns))
-        saved = self.ekf.state.copy(), self.ekf.cov.copy(), self.ekf.stamp_ns, self._drive_tick, self._own_speed
+        saved = self._snapshot()
         self.predict_to(t_ns)
         est = self.ekf.estimate(None, self.input_at(t_ns))
-        self.ekf.state, self.ekf.cov, self.ekf.stamp_ns, self._drive_tick, self._own_speed = saved
+        self._restore(saved)
         return est
+
+    def _snapshot(self) -> _Snapshot:
+        return _Snapshot(self.ekf.snapshot(), self._drive_tick, self._own_speed)
+
+    def _restore(self, snap: _Snapshot) -> None:
+        self.ekf.restore(snap.ekf)
+        self._drive_tick, self._own_speed = snap.drive_tick, snap.own_speed
+
+    def _rewind_to(self, order: tuple[int, int]) -> None:
+        """Back to before the first fused reading that sorts after ``order``; it and those
+        after it are queued to be fused again."""
+        self._rewind = None
+        i = next((j for j, (m, _) in enumerate(self._history) if m.order > order), None)
+        if i is None:  # nothing fused after it (cannot happen while only fusing advances the filter)
+            return
+        self._restore(self._history[i][1])
+        self._pending.extend(m for m, _ in self._history[i:])
+        del self._history[i:]
 
     def _forget(self, t_ns: int) -> None:
         """Drop what no later answer needs: commands of intervals the filter has passed
         (the latest of them stays, as the fallback input) and seen keys up to the answer
         (lockstep) or before the filter's time (realtime)."""
-        base = self.ekf.stamp_ns // self.period_ns - 1
+        kept_ns = self.ekf.stamp_ns - self.reorder_window_ns  # realtime: a rewind may go back to it
+        while self._history and self._history[0][0].stamp_ns < kept_ns:
+            del self._history[0]
+        base = kept_ns // self.period_ns - 1
         older = [j for j in self.commands if j < base]
         for j in older:
             if j != max(older):
                 del self.commands[j]
         for j in [j for j in self.drives if j < base - 1]:
             del self.drives[j]
-        horizon = t_ns if self.expected is not None else self.ekf.stamp_ns - 1
+        horizon = t_ns if self.expected is not None else kept_ns - 1
         self._seen = {key for key in self._seen if key[1] > horizon}

@@ -219,6 +219,32 @@ def test_realtime_answers_on_the_clock(ros, scenario_file, spin_until):
         h.close(est)
 
 
+@pytest.mark.parametrize("window", [0.5, 0.0])
+def test_realtime_fuses_a_reading_that_came_after_a_later_one_within_the_window(ros, scenario_file, spin_until,
+                                                                              window):
+    est = make(scenario_file, lockstep=False, reorder_window=window)
+    h = Harness(est, spin_until)
+    try:
+        h.wait_matched()
+        h.clock(0)
+        assert h.spin_until(lambda: h.diag_for(0)), "tick 0 not answered"
+        h.encoder(TS, 0.03)
+        assert h.spin_until(lambda: est.loop._pending), "the reading did not come"
+        h.clock(TS)
+        assert h.spin_until(lambda: h.diag_for(TS)) and h.diag_for(TS)[0].get("updates") == 1
+        h.pose(100 * MS, 0.1)  # taken before the encoder reading fused at tick 1, come after it
+        assert h.spin_until(lambda: est.loop.reordered + est.loop.late == 1), "the fix did not come"
+        h.clock(2 * TS)
+        assert h.spin_until(lambda: h.diag_for(2 * TS)), "tick 2 not answered"
+        d = h.diag_for(2 * TS)[0].values
+        if window:
+            assert (d["reordered"], d["late"], d["updates"]) == (1, 0, 2)  # the fix, then the encoder again
+        else:
+            assert (d["reordered"], d["late"], d["updates"]) == (0, 1, 1)
+    finally:
+        h.close(est)
+
+
 def test_tuning_comes_from_the_scenario_and_a_parameter_wins(ros, tmp_path, monkeypatch):
     data = {"name": "estimator_tuning_test", "duration": 100.0, "speed": 1.0,
             "reference": {"type": "circle", "center": [0.0, 30.0], "radius": 30.0},
@@ -242,5 +268,7 @@ def test_bad_tuning_or_no_scenario_is_a_clean_error(ros, scenario_file):
         make(scenario_file, gate_probability=1.5)
     with pytest.raises(ArtvehError, match="rear_slip must be one of random_walk, coupled"):
         make(scenario_file, rear_slip="fixed")
+    with pytest.raises(ArtvehError, match=r"reorder_window must be in \[0, 10\] s"):
+        make(scenario_file, reorder_window=-0.1)
     with pytest.raises(ArtvehError):
         EstimatorNode()

@@ -123,6 +123,41 @@ def test_a_command_not_yet_come_does_not_end_a_backup():
     assert lp.ekf.state[V] == pytest.approx(1.2)
 
 
+def test_a_late_reading_is_fused_in_stamp_order_as_if_it_had_come_in_time():
+    # GNSS-like latency: every pose fix comes 150 ms late, after the gyro's, encoder's and
+    # speed sensor's readings of the same interval have been fused. Rewinding, the filter
+    # ends bit for bit where the readings in order take it; without, the fixes are dropped.
+    from artveh_estimation.closed_loop import RecordingSuite, reference_suite, replay_realtime, run_sensed
+    from artveh_model.schedule import PiecewiseConstant
+    from artveh_model.slip import ConstantSlip, SlipModel
+
+    suite = RecordingSuite(reference_suite())
+    run = run_sensed(P, np.zeros(4), PiecewiseConstant.constant(1.0), SlipModel(ConstantSlip(0.03), ConstantSlip(-0.02)),
+                     suite, lambda t, _tr, _est: (0.05 * math.cos(0.3 * t), 0), 20.0)
+    prior = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+
+    def delivered(delay_ns: dict, window_ns: int) -> EstimatorLoop:
+        return replay_realtime(P, EkfConfig(), prior, TS, suite.readings, run.u, delay_ns, window_ns)
+
+    late = {"pose": 150 * MS}
+    in_order, rewound, dropped = delivered({}, 500 * MS), delivered(late, 500 * MS), delivered(late, 0)
+    n_pose = sum(m.kind == "pose" for m in suite.readings)
+    assert in_order.reordered == 0 and in_order.late == 0
+    # The fixes between ticks come after the next interval's gyro readings have been fused;
+    # those on a tick, after the readings of their own stamp only (fused before them anyway).
+    between = sum(m.kind == "pose" and m.stamp_ns % TS != 0 for m in suite.readings)
+    assert rewound.reordered == between and rewound.late == 0
+    assert rewound.ekf.stamp_ns == in_order.ekf.stamp_ns
+    np.testing.assert_array_equal(rewound.ekf.state, in_order.ekf.state)
+    np.testing.assert_array_equal(rewound.ekf.cov, in_order.ekf.cov)
+    assert rewound.ekf.counters == in_order.ekf.counters  # each reading counted once
+    assert dropped.late == between and dropped.ekf.counters.per_kind_updates["pose"] == n_pose - between
+    assert not np.array_equal(dropped.ekf.state, in_order.ekf.state)
+    # ... and a fix further back than the window is dropped
+    too_late = delivered({"pose": 800 * MS}, 500 * MS)
+    assert too_late.late > 0.9 * n_pose and too_late.reordered < 0.1 * n_pose
+
+
 def test_realtime_answers_on_the_clock_and_fuses_a_late_reading_at_its_stamp():
     lp = loop(expected=False)
     lp.add_measurement(pose(0))
