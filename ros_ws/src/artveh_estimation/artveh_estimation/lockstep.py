@@ -298,7 +298,8 @@ class EstimatorLoop:
     def _forget(self, t_ns: int) -> None:
         """Drop what no later answer needs: commands of intervals the filter has passed
         (the latest of them stays, as the fallback input) and seen keys up to the answer
-        (lockstep) or before the filter's time (realtime)."""
+        (lockstep) or before the filter's time (realtime), in realtime all but the last
+        ``reorder_window_ns`` of them, which a rewind may need, with the snapshots as far."""
         kept_ns = self.ekf.stamp_ns - self.reorder_window_ns  # realtime: a rewind may go back to it
         while self._history and self._history[0][0].stamp_ns < kept_ns:
             del self._history[0]
