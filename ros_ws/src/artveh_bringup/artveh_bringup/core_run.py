@@ -178,7 +178,7 @@ class _Estimator:
         self._bounds = Bounds.of(scenario)
         self.loop = EstimatorLoop(scenario.vehicle_params(), config_from_scenario(scenario),
                                   prior_from_scenario(scenario), tick_stamp_ns(1, scenario.control_period),
-                                  suite.expected)
+                                  suite.expected, latency_ns=suite.latency_ns())
 
     def answer(self, ns: int, readings: list[Any]) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """The estimate of tick ``ns`` from its readings: what its consumers read (x, y, theta,

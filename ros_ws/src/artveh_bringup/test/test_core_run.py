@@ -41,6 +41,14 @@ def shortened(base: str, **changes: object):
     return data
 
 
+def latent_sensors(**latency: float) -> dict:
+    """``circle_estimated``'s sensors with these latencies [s] by kind."""
+    sensors = shortened("circle_estimated")["sensors"]
+    for kind, seconds in latency.items():
+        sensors[kind]["latency"] = seconds
+    return sensors
+
+
 def test_a_run_on_estimates_feeds_the_controller_the_estimates() -> None:
     # The same scenario on estimates and on the truth: the plant and sensors are the same
     # until the first command that differs, and the estimated run must differ from there on.
@@ -111,6 +119,30 @@ def test_a_backup_on_estimates_tells_the_estimator_its_speed(monkeypatch: pytest
     untold, untold_after = backup_errors()
     assert float(np.max(told)) < 0.1 < 0.2 < float(np.max(untold))
     assert float(np.max(told_after)) < 0.1 < 0.2 < float(np.max(untold_after))
+
+
+def test_late_sensors_are_rewound_not_dropped(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The pose fixes 150 ms late: the plant gives each at a later tick than the gyro's readings
+    # of its instant, the estimator rewinds and fuses it in stamp order (the graph does the same
+    # bit for bit: test_core_equals_graph); tracking on the estimates stays close to on time.
+    from artveh_estimation.lockstep import EstimatorLoop
+
+    loops: list[EstimatorLoop] = []
+    init = EstimatorLoop.__init__
+
+    def keep(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        init(self, *args, **kwargs)
+        loops.append(self)
+
+    monkeypatch.setattr(EstimatorLoop, "__init__", keep)
+    on_time = core_metrics(parse_scenario(shortened("circle_estimated", duration=60.0)))[0]
+    late = core_metrics(parse_scenario(shortened("circle_estimated", duration=60.0,
+                                                 sensors=latent_sensors(pose=0.15))))[0]
+    assert loops[0].reordered == 0 and loops[1].late == 0
+    # The fixes between ticks (0.1, 0.3, ... 59.9 s; the last given after the run) come after the
+    # next tick's gyro readings; those on a tick come after their own stamp's only: in order.
+    assert loops[1].reordered == 299
+    assert late.ed_rms_m < 1.5 * on_time.ed_rms_m
 
 
 def test_an_estimate_the_graph_would_reject_stops_the_core_run(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -186,6 +218,8 @@ def _graph_run(scenario: Path, out: Path, *extra: str) -> Path:
     ("paper_d_fig7a", {"duration": 40.0}, ()),  # the thesis' Paper D steps (the file's fidelity)
     ("circle_estimated", {"duration": 30.0}, ()),  # the converter and the MPC on the estimator's outputs
     ("circle_estimated", {"duration": 20.0, "estimation": "estimated_pose"}, ()),  # ... with the true slip
+    # ... with the pose fixes 150 ms and the speed 50 ms late: given at later ticks, rewound
+    ("circle_estimated", {"duration": 20.0, "sensors": latent_sensors(pose=0.15, speed=0.05)}, ()),
     # the lockstep's nodes in one container: the same nodes, so the same series
     ("paper_d_fig7a", {"fidelity": "extended"}, ("--compose",)),
     ("circle_estimated", {"duration": 30.0}, ("--compose",)),

@@ -191,7 +191,8 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
     x = np.asarray(initial, dtype=np.float64).copy()
     if prior is None:
         prior = np.concatenate([x, np.zeros(3)])
-    loop = EstimatorLoop(p, config or EkfConfig(), prior, period_ns, sensors.expected)
+    loop = EstimatorLoop(p, config or EkfConfig(), prior, period_ns, sensors.expected,
+                         latency_ns=sensors.latency_ns())
 
     def truth_at(t_ns: int, xs: NDArray[np.float64], rate: float) -> TrueState:
         t = t_ns / NS_PER_S
@@ -202,7 +203,7 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
     rec_t, rec_u, rec_mode = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
     rec_truth, rec_est, rec_cov = np.zeros((n, N_STATE)), np.zeros((n, N_STATE)), np.zeros((n, N_STATE, N_STATE))
     truth = truth_at(0, x, 0.0)
-    for r in sensors.sample(truth):
+    for r in sensors.release(sensors.sample(truth), 0):
         loop.add_measurement(from_reading(r))
     for k in range(n):
         t_ns = k * period_ns
@@ -213,16 +214,18 @@ def run_sensed(p: VehicleParams, initial: NDArray[np.float64], speed: PiecewiseC
         rec_truth[k] = (truth.x, truth.y, truth.theta, truth.gamma, truth.v, truth.beta, truth.alpha)
         rec_est[k], rec_cov[k] = est.state, est.cov
         loop.add_command(t_ns, u)
+        taken = []
         for i in range(sub):
             ti_ns = t_ns + i * step_ns
             x, rate = integrate_held_rate(x, u, p, ti_ns / NS_PER_S, dt, 1, speed.at,
                                           lambda t, xs: slips.angles(t, xs, p))
             truth = truth_at(ti_ns + step_ns, x, rate)
-            for r in sensors.sample(truth):
-                loop.add_measurement(from_reading(r))
+            taken += sensors.sample(truth)
+        for r in sensors.release(taken, t_ns + period_ns):  # what the plant gives at the next tick
+            loop.add_measurement(from_reading(r))
     c = loop.ekf.counters
     counters = {"updates": c.updates, "gated": c.gated, "resyncs": c.resyncs, "faults": c.faults,
-                "late": loop.late, "duplicates": loop.duplicates}
+                "late": loop.late, "reordered": loop.reordered, "duplicates": loop.duplicates}
     empty = np.zeros(0)
     return EstimationRun(rec_t, rec_truth, rec_est, rec_cov, rec_u, rec_mode, counters, empty, empty)
 

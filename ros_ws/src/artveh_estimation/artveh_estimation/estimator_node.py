@@ -127,7 +127,8 @@ class EstimatorNode(ArtvehNode):
         self.sensor_kinds = list(suite.sensors)
         self.period_ns = tick_stamp_ns(1, scenario.control_period)
         self.loop = EstimatorLoop(self.params, config, prior_from_scenario(scenario), self.period_ns,
-                                  suite.expected if lockstep else None, round(reorder_window * NS_PER_S))
+                                  suite.expected if lockstep else None, round(reorder_window * NS_PER_S),
+                                  suite.latency_ns())
         self._cached: list[tuple[object, object]] = []
         self._tick_cpu = 0.0
 

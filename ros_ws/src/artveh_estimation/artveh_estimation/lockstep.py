@@ -23,7 +23,9 @@ command that has come ends a backup (in realtime a reading can come before its t
 When tick k can be answered:
 
 * **lockstep** (``expected`` given): the plant publishes, at tick k, every reading taken in
-  ``(t_{k-1}, t_k]`` (``(-1, 0]`` for tick 0), and ``expected(t_{k-1}, t_k)`` lists them (the
+  ``(t_{k-1}, t_k]`` (``(-1, 0]`` for tick 0; a sensor with a latency L, those taken in
+  ``(t_{k-1} - L, t_k - L]``: fused in stamp order by rewinding, as below, the filter not
+  advanced past its last reading), and ``expected(t_{k-1}, t_k)`` lists them (the
   scenario fixes each sensor's stamps and dropouts, ``artveh_sim.sensors.SensorSuite``);
   tick k is ready when the clock has reached ``t_k``, the command of tick k-1 has come
   (k >= 1), and every expected reading has arrived. So the answer does not depend on
@@ -100,10 +102,14 @@ class EstimatorLoop:
         expected: Lockstep's list of readings per tick (module docstring); None: realtime.
         reorder_window_ns: Realtime: how late [ns] a reading may come and still be fused in
             stamp order (module docstring); 0: one older than the filter's time is dropped.
+        latency_ns: Lockstep: each sensor kind's latency [ns] (the plant gives a reading at the
+            first tick at or after its stamp plus it, ``expected`` lists it there): with any,
+            the loop keeps the window of its largest plus a period and rewinds as in realtime.
     """
 
     def __init__(self, p: VehicleParams, config: EkfConfig, prior: NDArray[np.float64], period_ns: int,
-                 expected: Expected | None = None, reorder_window_ns: int = 0) -> None:
+                 expected: Expected | None = None, reorder_window_ns: int = 0,
+                 latency_ns: dict[str, int] | None = None) -> None:
         self.params = p
         self.ekf = SlipEkf(p, config, prior, 0)
         self.period_ns = int(period_ns)
@@ -119,8 +125,11 @@ class EstimatorLoop:
         self.late = 0
         self.duplicates = 0
         self.reordered = 0
-        self.reorder_window_ns = int(reorder_window_ns) if expected is None else 0
-        # Realtime, within the window: each fused measurement with the loop as it was before it.
+        self.latency_ns = dict(latency_ns or {}) if expected is not None else {}
+        self._max_latency_ns = max(self.latency_ns.values(), default=0)
+        self.reorder_window_ns = (int(reorder_window_ns) if expected is None
+                                  else self._max_latency_ns + self.period_ns if self._max_latency_ns else 0)
+        # Within the window: each fused measurement with the loop as it was before it.
         self._history: list[tuple[Measurement, _Snapshot]] = []
         self._rewind: tuple[int, int] | None = None  # order of the earliest reading to fuse again
         self.last_answer: Estimate | None = None
@@ -149,10 +158,11 @@ class EstimatorLoop:
         lockstep stamped at or before the last answered tick: a re-published tick) or late
         (older than the filter's time)."""
         key = (m.kind, m.stamp_ns)
-        if key in self._seen or (self.expected is not None and m.stamp_ns <= self._answered_ns()):
+        if key in self._seen or (self.expected is not None
+                                 and m.stamp_ns + self.latency_ns.get(m.kind, 0) <= self._answered_ns()):
             self.duplicates += 1
             return False
-        if self._history and m.order < self._history[-1][0].order:  # realtime, within a window
+        if self._history and m.order < self._history[-1][0].order:  # within the reorder window
             # (a reading of the last fused stamp too: the fusion order at one stamp is fixed)
             if not (self._history[0][1].ekf.stamp_ns <= m.stamp_ns
                     and self.ekf.stamp_ns - m.stamp_ns <= self.reorder_window_ns):
@@ -258,8 +268,8 @@ class EstimatorLoop:
             outcome = self.ekf.update(m, self.input_at(m.stamp_ns))
             if outcome.accepted:
                 self.last_fused[m.kind] = m.stamp_ns
-        if self.expected is not None:
-            self.predict_to(t_k)
+        if self.expected is not None and not self._max_latency_ns:
+            self.predict_to(t_k)  # (with latencies a reading older than t_k may yet come)
         est = self._estimate_at(t_k)
         self.last_answer, self.last_answer_tick = est, k
         self.next_tick = k + 1
@@ -268,7 +278,7 @@ class EstimatorLoop:
 
     def _estimate_at(self, t_ns: int) -> Estimate:
         """The estimate at ``t_ns``: predicted there across the intervals' commands (the
-        filter itself is advanced only in lockstep)."""
+        filter itself is advanced only in lockstep without latencies)."""
         if self.ekf.stamp_ns >= t_ns:
             return self.ekf.estimate(None, self.input_at(t_ns))
         saved = self._snapshot()
@@ -310,5 +320,5 @@ class EstimatorLoop:
                 del self.commands[j]
         for j in [j for j in self.drives if j < base - 1]:
             del self.drives[j]
-        horizon = t_ns if self.expected is not None else kept_ns - 1
+        horizon = t_ns - self._max_latency_ns if self.expected is not None else kept_ns - 1
         self._seen = {key for key in self._seen if key[1] > horizon}

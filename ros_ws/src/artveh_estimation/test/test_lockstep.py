@@ -158,6 +158,50 @@ def test_a_late_reading_is_fused_in_stamp_order_as_if_it_had_come_in_time():
     assert too_late.late > 0.9 * n_pose and too_late.reordered < 0.1 * n_pose
 
 
+def test_lockstep_with_latencies_ends_where_the_readings_on_time_take_it():
+    # The plant gives each pose fix 150 ms and each speed reading 50 ms after its stamp (at a
+    # later tick than the gyro's of the same instant); every tick is ready with what the suite
+    # says it gives, and once everything has come the answer is bit for bit that of the same
+    # readings on time: the filter rewinds in lockstep too.
+    from dataclasses import replace
+
+    from artveh_estimation.closed_loop import RecordingSuite, reference_suite, run_sensed
+    from artveh_model.schedule import PiecewiseConstant
+    from artveh_model.slip import ConstantSlip, SlipModel
+    from artveh_sim.sensors import SensorSuite
+
+    suite = RecordingSuite(reference_suite())
+    run = run_sensed(P, np.zeros(4), PiecewiseConstant.constant(1.0), SlipModel(ConstantSlip(0.03), ConstantSlip(-0.02)),
+                     suite, lambda t, _tr, _est: (0.05 * math.cos(0.3 * t), 0), 20.0)
+    prior = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+    last = max(m.stamp_ns for m in suite.readings)
+
+    def lockstep(latency: dict[str, float]) -> tuple[EstimatorLoop, object]:
+        configs = {k: replace(s.config, latency=latency.get(k, 0.0)) for k, s in suite.sensors.items()}
+        given = SensorSuite.from_configs(configs, 10 * MS)
+        lp = EstimatorLoop(P, EkfConfig(), prior, TS, given.expected, latency_ns=given.latency_ns())
+        est = None
+        for k in range(len(run.u) + 3):  # two more ticks than the run: every reading has come
+            taken = [m for m in suite.readings if (k - 1) * TS < m.stamp_ns <= k * TS or (k == 0 and m.stamp_ns == 0)]
+            for m in given.release(taken, k * TS):  # type: ignore[arg-type] # (kind, stamp) is all it reads
+                lp.add_measurement(m)
+            for kind, stamp in given.expected((k - 1) * TS if k else -1, k * TS):
+                if stamp > last:  # after the recording: as if given but unusable
+                    lp.add_unusable(kind, stamp)
+            lp.add_clock(k * TS)
+            assert lp.ready(), k
+            est = lp.answer()
+            lp.add_command(k * TS, float(run.u[k]) if k < len(run.u) else 0.0)
+        return lp, est
+
+    on_time, est_on_time = lockstep({})
+    late, est_late = lockstep({"pose": 0.15, "speed": 0.05})
+    assert on_time.reordered == 0 and late.late == 0 and late.reordered > 100
+    assert late.ekf.counters == on_time.ekf.counters
+    np.testing.assert_array_equal(est_late.state, est_on_time.state)
+    np.testing.assert_array_equal(est_late.cov, est_on_time.cov)
+
+
 def test_realtime_answers_on_the_clock_and_fuses_a_late_reading_at_its_stamp():
     lp = loop(expected=False)
     lp.add_measurement(pose(0))

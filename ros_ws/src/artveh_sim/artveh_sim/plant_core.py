@@ -18,7 +18,8 @@ Sensors (the scenario's enabled ``sensors``, :mod:`artveh_sim.sensors`): with an
 is integrated one ``sim_step`` at a time (the same arithmetic as in one call: bit for bit the
 same states) so that each sensor samples the true state at its own stamps;
 :attr:`PlantSimulator.readings` holds the readings taken in ``(t_{k-1}, t_k]`` (``[0, 0]`` at
-tick 0), which the node publishes with tick k.
+tick 0), which the node publishes with tick k; a sensor with a latency L gives those taken in
+``(t_{k-1} - L, t_k - L]`` instead (:meth:`artveh_sim.sensors.SensorSuite.release`).
 """
 
 from __future__ import annotations
@@ -102,7 +103,8 @@ class PlantSimulator:
         self.sensors = SensorSuite.from_section(scenario.sensors, scenario.seed, self.step_ns)
         self.measurement = self._measure()
         #: The sensor readings of the current tick (module docstring), in stamp then kind order.
-        self.readings: list[Reading] = self.sensors.sample(TrueState.from_plant(self.measurement))
+        self.readings: list[Reading] = self.sensors.release(self.sensors.sample(TrueState.from_plant(self.measurement)),
+                                                             self.stamp_ns)
 
     @property
     def stamp_ns(self) -> int:
@@ -180,7 +182,8 @@ class PlantSimulator:
         self.measurement = self._measure(speed_override)
         if self.sensors:
             # At the tick itself the sensors see what the plant reports (its mean applied rate).
-            self.readings = readings + self.sensors.sample(TrueState.from_plant(self.measurement))
+            self.readings = self.sensors.release(readings + self.sensors.sample(TrueState.from_plant(self.measurement)),
+                                                 self.stamp_ns)
         return self.measurement
 
     def _integrate_sensed(self, gamma_dot: float, speed) -> tuple[NDArray[np.float64], float, list[Reading]]:  # noqa: ANN001

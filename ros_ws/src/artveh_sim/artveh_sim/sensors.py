@@ -25,6 +25,10 @@ rate theta1' of the front body (eq 2.18), as the plant reports it.
 
 Dropouts: ``[start, end)`` windows [s] in which the sensor gives nothing (a lost GNSS fix,
 a cable fault).
+
+Latency: a reading taken at ``t`` is given (published) at the first tick at or after
+``t + latency`` (:meth:`SensorSuite.release`; a GNSS fix comes 50-150 ms after its epoch),
+stamped ``t``; :meth:`SensorSuite.expected` lists the readings a tick gives accordingly.
 """
 from __future__ import annotations
 
@@ -40,6 +44,7 @@ from artveh_model.angles import wrap_angle
 from artveh_model.errors import ModelError
 from artveh_model.kinematics import derivative_slip
 from artveh_model.params import VehicleParams
+from artveh_model.scenario.sensing import MAX_SENSOR_LATENCY as MAX_LATENCY
 from artveh_model.stamps import NS_PER_S
 
 __all__ = [
@@ -128,6 +133,7 @@ class _Common:
         dropouts: Windows without readings.
         outlier_probability: Chance of a reading with ``outlier_scale`` times the noise, in [0, 1].
         outlier_scale: Noise multiplier of an outlier, >= 1.
+        latency: Time from a reading's stamp to its publication [s], in [0, MAX_LATENCY].
     """
 
     rate: float = 10.0
@@ -135,6 +141,7 @@ class _Common:
     dropouts: tuple[Dropout, ...] = ()
     outlier_probability: float = 0.0
     outlier_scale: float = 20.0
+    latency: float = 0.0
 
     def __post_init__(self) -> None:
         period_ns(self.rate)
@@ -150,6 +157,8 @@ class _Common:
         s = float(self.outlier_scale)
         if not math.isfinite(s) or s < 1.0:
             raise ModelError(f"outlier_scale must be finite and >= 1, got {self.outlier_scale!r}")
+        if not 0.0 <= float(self.latency) <= MAX_LATENCY:
+            raise ModelError(f"latency must be in [0, {MAX_LATENCY}] s, got {self.latency!r}")
 
 
 @dataclass(frozen=True)
@@ -332,6 +341,7 @@ class Sensor:
         self.kind = kind
         self.config = config
         self.period_ns = period_ns(config.rate)
+        self.latency_ns = round(float(config.latency) * NS_PER_S)
 
     def is_due(self, stamp_ns: int) -> bool:
         """A sample is taken at this stamp (a multiple of the period)."""
@@ -388,6 +398,7 @@ class SensorSuite:
                     f"({int(sim_step_ns)} ns)")
             self.sensors[s.kind] = s
         self.sensors = {k: self.sensors[k] for k in KINDS if k in self.sensors}
+        self._held: list[Reading] = []  # taken, not yet given (latency)
 
     @classmethod
     def from_configs(cls, configs: dict[str, SensorConfig], sim_step_ns: int | None = None) -> SensorSuite:
@@ -430,9 +441,28 @@ class SensorSuite:
                 out.append(r)
         return out
 
+    def latency_ns(self) -> dict[str, int]:
+        """Each sensor's latency [ns], by kind."""
+        return {k: s.latency_ns for k, s in self.sensors.items()}
+
+    def release(self, readings: list[Reading], tick_ns: int) -> list[Reading]:
+        """The readings given at the tick ``tick_ns``: of ``readings`` (just taken) and those
+        held before, each whose stamp plus its sensor's latency is at most ``tick_ns``, by stamp
+        then kind; the others are held for a later tick."""
+        if not self._held and all(self.sensors[r.kind].latency_ns == 0 for r in readings):
+            return readings
+        pool = self._held + readings
+        out = [r for r in pool if r.stamp_ns + self.sensors[r.kind].latency_ns <= tick_ns]
+        self._held = [r for r in pool if r.stamp_ns + self.sensors[r.kind].latency_ns > tick_ns]
+        order = {k: i for i, k in enumerate(KINDS)}
+        out.sort(key=lambda r: (r.stamp_ns, order[r.kind]))
+        return out
+
     def expected(self, after_ns: int, until_ns: int) -> list[tuple[str, int]]:
-        """``(kind, stamp)`` of every reading in ``(after_ns, until_ns]``, by stamp then kind."""
-        out = [(k, t) for k, s in self.sensors.items() for t in s.stamps(after_ns, until_ns)]
+        """``(kind, stamp)`` of every reading given at a tick in ``(after_ns, until_ns]`` (taken
+        in that interval less its sensor's latency), by stamp then kind."""
+        out = [(k, t) for k, s in self.sensors.items()
+               for t in s.stamps(after_ns - s.latency_ns, until_ns - s.latency_ns)]
         order = {k: i for i, k in enumerate(KINDS)}
         out.sort(key=lambda kt: (kt[1], order[kt[0]]))
         return out

@@ -127,6 +127,34 @@ def test_suite_lists_the_readings_of_an_interval_in_order_and_checks_the_step():
         SensorSuite.from_configs({"gyro": GyroConfig(rate=30.0)}, 10 * MS)
 
 
+def test_a_latency_gives_a_reading_at_the_first_tick_after_its_stamp_plus_it_as_expected_says():
+    # Ticks every 200 ms, sim steps of 10 ms; the pose 150 ms late, the speed 50 ms, the gyro on time.
+    suite = SensorSuite.from_configs({"pose": PoseSensorConfig(rate=10.0, latency=0.15),
+                                      "speed": SpeedSensorConfig(rate=20.0, latency=0.05),
+                                      "gyro": GyroConfig(rate=50.0)}, 10 * MS)
+    tick = 200 * MS
+    given: dict[tuple[str, int], int] = {}
+    for k in range(12):
+        taken = [r for ns in range(max(k - 1, 0) * tick + (10 * MS if k else 0), k * tick + 1, 10 * MS)
+                 for r in suite.sample(truth(ns))]
+        out = suite.release(taken, k * tick)
+        # what the lockstep expects of the tick, in its order (stamp, then kind)
+        assert [(r.kind, r.stamp_ns) for r in out] == suite.expected((k - 1) * tick if k else -1, k * tick)
+        for r in out:
+            assert (r.kind, r.stamp_ns) not in given  # given once
+            given[(r.kind, r.stamp_ns)] = k
+    lat = {"pose": 150 * MS, "speed": 50 * MS, "gyro": 0}
+    for (kind, stamp), k in given.items():
+        assert k == -(-(stamp + lat[kind]) // tick), (kind, stamp)  # the first tick at or after stamp + latency
+    assert given[("pose", 0)] == 1 and given[("pose", 100 * MS)] == 2 and given[("gyro", 200 * MS)] == 1
+    # Taken by tick 11 (2.2 s): 23 fixes, 45 speed and 111 gyro readings; the fixes of 2.1 and
+    # 2.2 s and the speed reading of 2.2 s are still held.
+    assert len(given) == 23 + 45 + 111 - 2 - 1
+    assert suite.latency_ns() == lat
+    with pytest.raises(ModelError, match="latency"):
+        GyroConfig(latency=-0.1)
+
+
 def test_suite_from_a_scenario_section_uses_the_scenario_seed_by_default():
     section = SimpleNamespace(
         pose=SimpleNamespace(rate=10.0, position_std=0.02, heading_std=0.01, position_bias=[0.0, 0.0],

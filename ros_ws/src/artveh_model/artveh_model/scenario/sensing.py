@@ -56,6 +56,8 @@ MAX_SENSOR_RATE = 1000.0
 MAX_NOISE = 100.0
 #: Most dropout windows of one sensor.
 MAX_DROPOUTS = 1000
+#: Longest sensor latency [s] (a reading given this long after its stamp; far beyond GNSS's 0.15 s).
+MAX_SENSOR_LATENCY = 2.0
 _NS_PER_S = 1_000_000_000
 
 
@@ -91,6 +93,9 @@ class _SensorSpec(_Model):
     outlier_probability: float = Field(0.0, ge=0, le=1,
                                        description="chance of a reading with outlier_scale times the noise")
     outlier_scale: float = Field(20.0, ge=1, le=1e6, description="noise multiplier of an outlier")
+    latency: float = Field(0.0, ge=0, le=MAX_SENSOR_LATENCY,
+                           description="time from a reading's stamp to its publication [s]: given at the first "
+                           "tick at or after stamp + latency (a GNSS fix 0.05-0.15 s)")
 
 
 class PoseSensorSpec(_SensorSpec):
