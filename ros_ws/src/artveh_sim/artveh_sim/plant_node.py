@@ -26,7 +26,8 @@ say ``stop_requested`` (its fallback ladder gave up), the plant stops the vehicl
 ends at tick k+1 with end reason ``stop_requested``.
 
 Sensors (the scenario's enabled ``sensors``): with tick k, right after ``/clock``, the
-readings taken in ``(t_{k-1}, t_k]`` (:attr:`artveh_sim.plant_core.PlantSimulator.readings`),
+readings taken in ``(t_{k-1}, t_k]``, those of a sensor with a latency L in ``(t_{k-1} - L, t_k - L]``
+(:attr:`artveh_sim.plant_core.PlantSimulator.readings`),
 each stamped with its own sample time, on ``sensors/pose`` (PoseWithCovarianceStamped, frame
 ``map``), ``sensors/articulation`` (JointState ``articulation``), ``sensors/speed``
 (TwistWithCovarianceStamped, frame ``front_body``, linear.x) and ``sensors/imu`` (Imu, frame
