@@ -155,8 +155,10 @@ class EstimatorLoop:
 
     def add_measurement(self, m: Measurement) -> bool:
         """Queue a measurement; False when it is not fused: a duplicate (seen before, or in
-        lockstep stamped at or before the last answered tick: a re-published tick) or late
-        (older than the filter's time)."""
+        lockstep given at or before the last answered tick, its stamp plus its sensor's
+        latency: a re-published tick) or late (older than the filter's time, beyond the
+        reorder window). One that sorts before a reading already fused, within the window, is
+        queued and the next answer rewinds to it (counted in ``reordered``)."""
         key = (m.kind, m.stamp_ns)
         if key in self._seen or (self.expected is not None
                                  and m.stamp_ns + self.latency_ns.get(m.kind, 0) <= self._answered_ns()):
