@@ -42,20 +42,21 @@ import artveh_env; artveh_env.enter()  # noqa: E702,I001 - must run first: re-ex
 import argparse
 import gc
 import json
-import math
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from artveh_bringup.sweep_spec import cli_assignment
 from artveh_estimation.closed_loop import RecordingSuite, replay_realtime, simulate
 from artveh_estimation.evaluation import nees, rms_after, settle_times, share_within, step_times
-from artveh_estimation.lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
+from artveh_estimation.lockstep import MAX_REORDER_WINDOW_S, EstimatorLoop, config_from_scenario, prior_from_scenario
 from artveh_estimation.process import A, B
 from artveh_model.scenario import parse_scenario
+from artveh_model.scenario.sensing import MAX_SENSOR_LATENCY
 from artveh_model.stamps import tick_stamp_ns
-from artveh_sim.sensors import Dropout, SensorSuite
+from artveh_sim.sensors import KINDS, Dropout, SensorSuite
 
 ROOT = Path(__file__).resolve().parent.parent
 # The Paper C circle under fidelity extended with the README's sensors (paper_c_circle_switching
@@ -69,7 +70,7 @@ def load(sets: list[str]):  # noqa: ANN201 - artveh_model.scenario.Scenario
     a malformed item, a key the scenario refuses or a bad value."""
     import yaml
 
-    from artveh_bringup.sweep_spec import cli_assignment, put_key
+    from artveh_bringup.sweep_spec import put_key
     from artveh_model.errors import ScenarioError
 
     data = yaml.safe_load(SCENARIO.read_text())
@@ -235,7 +236,7 @@ def main() -> None:
                          "estimator.rear_slip=coupled, slip.rear=0.0 or sensors.pose.rate=20")
     ap.add_argument("--latency", action="append", default=[], metavar="KIND=S",
                     help="also time a realtime estimator whose KIND readings (pose, articulation, speed, gyro) "
-                         "come S seconds late (repeatable), against the same readings in order")
+                         "come S seconds late (at most 2; repeatable), against the same readings in order")
     ap.add_argument("--reorder-window", type=float, default=0.5, metavar="S",
                     help="the realtime estimator's reorder_window [s] for --latency (default 0.5)")
     ap.add_argument("--json", type=Path, help="write the numbers to this file")
@@ -244,16 +245,17 @@ def main() -> None:
         ap.error("--pose-std-sweep: every std must be > 0 m")
     delay_ns: dict[str, int] = {}
     for item in a.latency:
-        kind, _, value = item.partition("=")
         try:
-            seconds = float(value)
+            kind, seconds = cli_assignment(item)
         except ValueError:
-            seconds = math.nan
-        if kind not in ("pose", "articulation", "speed", "gyro") or not 0.0 <= seconds <= 10.0:
-            ap.error(f"--latency {item!r}: want KIND=S, KIND one of pose, articulation, speed, gyro, 0 <= S <= 10")
-        delay_ns[kind] = round(seconds * 1e9)
-    if not 0.0 <= a.reorder_window <= 10.0:
-        ap.error(f"--reorder-window: want 0 <= S <= 10, got {a.reorder_window}")
+            kind, seconds = "", None
+        if (kind not in KINDS or isinstance(seconds, bool) or not isinstance(seconds, (int, float))
+                or not 0.0 <= seconds <= MAX_SENSOR_LATENCY):
+            ap.error(f"--latency {item!r}: want KIND=S, KIND one of {', '.join(KINDS)}, "
+                     f"0 <= S <= {MAX_SENSOR_LATENCY:g}")
+        delay_ns[kind] = round(float(seconds) * 1e9)
+    if not 0.0 <= a.reorder_window <= MAX_REORDER_WINDOW_S:
+        ap.error(f"--reorder-window: want 0 <= S <= {MAX_REORDER_WINDOW_S:g}, got {a.reorder_window}")
     if a.position_std is not None:
         a.sets.append(f"sensors.pose.position_std={a.position_std}")
     try:

@@ -48,7 +48,7 @@ from artveh_ros.node_runtime import STATE_QOS, ArtvehNode, declare, run_node
 from artveh_sim.sensors import SensorSuite
 
 from .ekf import EkfConfig, Estimate
-from .lockstep import EstimatorLoop, config_from_scenario, prior_from_scenario
+from .lockstep import MAX_REORDER_WINDOW_S, EstimatorLoop, config_from_scenario, prior_from_scenario
 from .measurements import Measurement
 from .messages import command_rate, sensor_parsers
 from .process import TH, A, B, V, X, Y
@@ -93,8 +93,8 @@ class EstimatorNode(ArtvehNode):
             "Realtime (lockstep false): how late a reading may come, after later ones, and still be fused "
             "in stamp order (the filter rewinds and fuses again what came after it) [s]; 0: one older than "
             "the filter's time is dropped."))
-        if not (math.isfinite(reorder_window) and 0.0 <= reorder_window <= 10.0):
-            raise ArtvehError(f"reorder_window must be in [0, 10] s, got {reorder_window!r}")
+        if not (math.isfinite(reorder_window) and 0.0 <= reorder_window <= MAX_REORDER_WINDOW_S):
+            raise ArtvehError(f"reorder_window must be in [0, {MAX_REORDER_WINDOW_S:g}] s, got {reorder_window!r}")
         if not path:
             raise ArtvehError("parameter scenario_file is required")
         scenario = load_scenario(path)

@@ -59,7 +59,10 @@ from .ekf import EkfConfig, Estimate, FilterSnapshot, SlipEkf
 from .measurements import Measurement
 from .process import N_STATE, V
 
-__all__ = ["EstimatorLoop", "config_from_scenario", "prior_from_scenario"]
+__all__ = ["MAX_REORDER_WINDOW_S", "EstimatorLoop", "config_from_scenario", "prior_from_scenario"]
+
+#: Longest ``reorder_window`` the node and the benchmark take [s].
+MAX_REORDER_WINDOW_S = 10.0
 
 #: ``(after_ns, until_ns) -> [(kind, stamp_ns), ...]``: the readings a tick brings.
 Expected = Callable[[int, int], list[tuple[str, int]]]

@@ -66,6 +66,7 @@ __all__ = [
 
 #: Sensor kinds, in the order the readings of one stamp are listed.
 KINDS = ("articulation", "speed", "gyro", "pose")
+_KIND_ORDER = {k: i for i, k in enumerate(KINDS)}
 # Mixed into the noise seed so that sensors sharing a seed draw independent noise.
 _SALT = {"pose": 1, "articulation": 2, "speed": 3, "gyro": 4}
 
@@ -454,8 +455,7 @@ class SensorSuite:
         pool = self._held + readings
         out = [r for r in pool if r.stamp_ns + self.sensors[r.kind].latency_ns <= tick_ns]
         self._held = [r for r in pool if r.stamp_ns + self.sensors[r.kind].latency_ns > tick_ns]
-        order = {k: i for i, k in enumerate(KINDS)}
-        out.sort(key=lambda r: (r.stamp_ns, order[r.kind]))
+        out.sort(key=lambda r: (r.stamp_ns, _KIND_ORDER[r.kind]))
         return out
 
     def expected(self, after_ns: int, until_ns: int) -> list[tuple[str, int]]:
@@ -463,8 +463,7 @@ class SensorSuite:
         in that interval less its sensor's latency), by stamp then kind."""
         out = [(k, t) for k, s in self.sensors.items()
                for t in s.stamps(after_ns - s.latency_ns, until_ns - s.latency_ns)]
-        order = {k: i for i, k in enumerate(KINDS)}
-        out.sort(key=lambda kt: (kt[1], order[kt[0]]))
+        out.sort(key=lambda kt: (kt[1], _KIND_ORDER[kt[0]]))
         return out
 
 
